@@ -1,0 +1,1 @@
+"""Hydraulic layer: cylinder and friction, valve, the pressure/command solve, power pack."""

@@ -1,0 +1,215 @@
+"""Hydraulic parts as frozen, validated data: cylinder, Stribeck friction, valve, supply.
+
+All values are SI: lengths [m], pressures [Pa], flows [m^3/s], forces [N], command [V].
+The valve coefficients follow SPEC §5: with ``s(dp) = sgn(dp) sqrt(|dp|)`` a metered edge
+passes ``(c_v u + c_l) s(dp)`` where ``u`` is the command beyond the dead band, so ``c_v`` is
+in [m^3/(s V sqrt(Pa))] and ``c_l`` in [m^3/(s sqrt(Pa))].
+
+Conversion at the edges: 1 L/min = 1/60000 m^3/s, 1 bar = 1e5 Pa, so a valve coefficient of
+1 L/min/(V sqrt(bar)) is ``1 / (60000 * sqrt(1e5))`` = 5.27e-8 m^3/(s V sqrt(Pa)).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from stewart_pin.errors import HydraulicsError
+
+__all__ = [
+    "LPM",
+    "BAR",
+    "VALVE_COEFFICIENT_LPM_V_SQRTBAR",
+    "StribeckFriction",
+    "Cylinder",
+    "Valve",
+    "Supply",
+    "leakage_coefficient",
+]
+
+LPM = 1.0 / 60000.0
+"""One litre per minute in [m^3/s]."""
+BAR = 1.0e5
+"""One bar in [Pa]."""
+VALVE_COEFFICIENT_LPM_V_SQRTBAR = LPM / math.sqrt(BAR)
+"""1 L/min/(V sqrt(bar)) in [m^3/(s V sqrt(Pa))] (the paper's unit of ``c_v``)."""
+
+
+def _check(name: str, value: float, unit: str, *, low: float = 0.0, strict: bool = True,
+           high: float = math.inf) -> None:
+    if not isinstance(value, (int, float)) or isinstance(value, bool) or not math.isfinite(value):
+        raise HydraulicsError(f"{name} must be a finite number [{unit}], got {value!r}")
+    if (value <= low if strict else value < low) or value > high:
+        lo = "(" if strict else "["
+        raise HydraulicsError(
+            f"{name} = {value:g} {unit} is outside the allowed range {lo}{low:g}, {high:g}] {unit}"
+        )
+
+
+@dataclass(frozen=True)
+class StribeckFriction:
+    """Cylinder seal friction, Stribeck form (SPEC §5, Das et al.).
+
+    ``F_f(v) = [F_c + (F_s - F_c) exp(-(v/v_s)^2)] tanh(v/v_eps) + sigma v``.
+    Positive ``v`` extends the cylinder; the friction force opposes the motion, so it is
+    positive for positive ``v`` and enters the force balance as
+    ``p_b A_b - p_t A_t = f + F_f(v)``.
+
+    Defaults are documented placeholders for standard seals on a 25/12 mm cylinder (no
+    verified values were found): F_s = 150 N, F_c = 100 N, v_s = 0.01 m/s,
+    sigma = 500 N s/m; ``v_eps`` = 1 mm/s regularises the sign.
+    """
+
+    static_force: float = 150.0
+    """Breakaway force F_s [N]."""
+    coulomb_force: float = 100.0
+    """Coulomb force F_c [N]."""
+    stribeck_velocity: float = 0.01
+    """Stribeck velocity v_s [m/s]."""
+    viscous_coefficient: float = 500.0
+    """Viscous coefficient sigma [N s/m]."""
+    smoothing_velocity: float = 1.0e-3
+    """Velocity v_eps of the tanh that regularises sgn(v) [m/s]."""
+
+    def __post_init__(self) -> None:
+        _check("friction static_force", self.static_force, "N", strict=False)
+        _check("friction coulomb_force", self.coulomb_force, "N", strict=False)
+        _check("friction stribeck_velocity", self.stribeck_velocity, "m/s")
+        _check("friction viscous_coefficient", self.viscous_coefficient, "N s/m", strict=False)
+        _check("friction smoothing_velocity", self.smoothing_velocity, "m/s")
+
+    @classmethod
+    def none(cls) -> "StribeckFriction":
+        """A frictionless cylinder."""
+        return cls(0.0, 0.0, 0.01, 0.0, 1.0e-3)
+
+
+@dataclass(frozen=True)
+class Cylinder:
+    """A double-acting, single-rod cylinder between the two joint centres of a leg.
+
+    Attributes are SI. ``closed_length`` is the joint-centre-to-joint-centre length of the
+    leg (``B_i`` to ``T_i``) with the piston fully retracted, so the leg length runs over
+    ``[closed_length, closed_length + stroke]``. The piston position ``x = l - closed_length``
+    is measured from the cap end.
+    """
+
+    bore: float = 0.025
+    """Piston (bore) diameter D [m]."""
+    rod: float = 0.012
+    """Rod diameter d [m]."""
+    stroke: float = 0.4
+    """Stroke s [m]."""
+    closed_length: float = 0.55
+    """Joint-centre distance at full retraction [m]."""
+    pressure_rating: float = 160.0e5
+    """Nominal pressure rating [Pa] (Rexroth CDT3: 160 bar)."""
+    friction: StribeckFriction = field(default_factory=StribeckFriction)
+    """Seal friction model."""
+
+    def __post_init__(self) -> None:
+        _check("cylinder bore", self.bore, "m")
+        _check("cylinder rod", self.rod, "m")
+        if self.rod >= self.bore:
+            raise HydraulicsError(
+                f"cylinder rod diameter {self.rod * 1e3:g} mm must be smaller than the bore "
+                f"{self.bore * 1e3:g} mm"
+            )
+        _check("cylinder stroke", self.stroke, "m")
+        _check("cylinder closed_length", self.closed_length, "m")
+        if self.closed_length <= self.stroke:
+            raise HydraulicsError(
+                f"cylinder closed_length {self.closed_length:g} m must exceed its stroke "
+                f"{self.stroke:g} m (the rod has to fit inside the barrel)"
+            )
+        _check("cylinder pressure_rating", self.pressure_rating, "Pa")
+
+    @property
+    def bore_area(self) -> float:
+        """Bottom (cap-end) piston area A_b = pi D^2 / 4 [m^2]."""
+        return math.pi * self.bore**2 / 4.0
+
+    @property
+    def annulus_area(self) -> float:
+        """Top (rod-end) annulus area A_t = pi (D^2 - d^2) / 4 [m^2]."""
+        return math.pi * (self.bore**2 - self.rod**2) / 4.0
+
+    @property
+    def area_ratio(self) -> float:
+        """A_t / A_b [-]."""
+        return self.annulus_area / self.bore_area
+
+    @property
+    def min_length(self) -> float:
+        """Shortest leg length [m] (fully retracted)."""
+        return self.closed_length
+
+    @property
+    def max_length(self) -> float:
+        """Longest leg length [m] (fully extended)."""
+        return self.closed_length + self.stroke
+
+
+def leakage_coefficient(flow_coefficient: float, max_command: float, dead_band: float,
+                        leakage_percent: float) -> float:
+    """Leakage coefficient from the leakage share of the maximum discharge (SPEC Eq. 17).
+
+    ``c_l = c_v (e_max - e0) p / (200 - 2 p)`` with ``p`` in percent.
+
+    Args:
+        flow_coefficient: c_v [m^3/(s V sqrt(Pa))] (any consistent unit; c_l comes out in the
+            same flow/pressure units without the 1/V).
+        max_command: e_max [V].
+        dead_band: e0 [V].
+        leakage_percent: p [%], in [0, 100).
+    """
+    _check("leakage_percent", leakage_percent, "%", strict=False, high=99.999)
+    return flow_coefficient * (max_command - dead_band) * leakage_percent / (200.0 - 2.0 * leakage_percent)
+
+
+@dataclass(frozen=True)
+class Valve:
+    """Four-port, matched, symmetric proportional valve (SPEC §5).
+
+    A positive command beyond the dead band ``e0`` opens supply -> bottom chamber and
+    top chamber -> return (extension); a negative one opens supply -> top and bottom -> return.
+    Each metered edge always leaks with coefficient ``c_l``.
+    """
+
+    flow_coefficient: float = 0.27 * VALVE_COEFFICIENT_LPM_V_SQRTBAR
+    """c_v [m^3/(s V sqrt(Pa))]; the default is the paper's fitted 0.27 L/min/(V sqrt(bar))."""
+    leakage_coefficient: float = leakage_coefficient(0.27 * VALVE_COEFFICIENT_LPM_V_SQRTBAR, 10.0, 0.5, 20.0)
+    """c_l [m^3/(s sqrt(Pa))]; default from the paper's 20 % leakage with e_max = 10 V, e0 = 0.5 V."""
+    dead_band: float = 0.5
+    """e0 [V]: documented default (not in the paper), 5 % of the 10 V command range."""
+    max_command: float = 10.0
+    """e_max [V]: the amplifier's +/-10 V command range."""
+
+    def __post_init__(self) -> None:
+        _check("valve flow_coefficient", self.flow_coefficient, "m^3/(s V sqrt(Pa))")
+        _check("valve leakage_coefficient", self.leakage_coefficient, "m^3/(s sqrt(Pa))", strict=False)
+        _check("valve dead_band", self.dead_band, "V", strict=False)
+        _check("valve max_command", self.max_command, "V")
+        if self.dead_band >= self.max_command:
+            raise HydraulicsError(
+                f"valve dead_band {self.dead_band:g} V must be below max_command {self.max_command:g} V"
+            )
+
+
+@dataclass(frozen=True)
+class Supply:
+    """Power-pack pressures: pump (supply) and return (tank) [Pa, gauge]."""
+
+    supply_pressure: float = 50.0e5
+    """p_p [Pa]; the paper's 50 bar."""
+    return_pressure: float = 0.0
+    """p_r [Pa]; tank at atmospheric (gauge zero)."""
+
+    def __post_init__(self) -> None:
+        _check("supply_pressure", self.supply_pressure, "Pa")
+        _check("return_pressure", self.return_pressure, "Pa", strict=False)
+        if self.supply_pressure <= self.return_pressure:
+            raise HydraulicsError(
+                f"supply_pressure {self.supply_pressure / BAR:g} bar must exceed return_pressure "
+                f"{self.return_pressure / BAR:g} bar"
+            )
