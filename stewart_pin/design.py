@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import tomllib
 import types
 import typing
 from dataclasses import dataclass, field
@@ -27,6 +26,7 @@ from pathlib import Path
 from typing import Any, Union
 
 import numpy as np
+import tomllib
 
 from stewart_pin.errors import DesignError, GeometryError
 from stewart_pin.hydraulics.parts import BAR, Cylinder, StribeckFriction, Supply, Valve
@@ -55,17 +55,17 @@ Points6 = tuple[Vec3, Vec3, Vec3, Vec3, Vec3, Vec3]
 DOF_NAMES = ("surge", "sway", "heave", "roll", "pitch", "yaw")
 
 
-def _finite(name: str, value: Any, unit: str) -> float:
+def _finite(name: str, value: Any, unit: str, *, error: type[DesignError] = DesignError) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-        raise DesignError(f"{name} must be a number [{unit}], got {value!r}")
+        raise error(f"{name} must be a number [{unit}], got {value!r}")
     value = float(value)
     if not math.isfinite(value):
-        raise DesignError(f"{name} must be finite [{unit}], got {value!r}")
+        raise error(f"{name} must be finite [{unit}], got {value!r}")
     return value
 
 
 def _positive(name: str, value: Any, unit: str, *, error: type[DesignError] = DesignError) -> None:
-    v = _finite(name, value, unit)
+    v = _finite(name, value, unit, error=error)
     if v <= 0.0:
         raise error(f"{name} = {v:g} {unit} must be positive")
 
@@ -133,7 +133,7 @@ class HexagonGeometry:
         _positive("base_radius r_b", self.base_radius, "m", error=GeometryError)
         _positive("platform_radius r_t", self.platform_radius, "m", error=GeometryError)
         for name in ("base_half_angle", "platform_half_angle"):
-            v = _finite(name, getattr(self, name), "rad")
+            v = _finite(name, getattr(self, name), "rad", error=GeometryError)
             if not 0.0 < v < math.pi / 3:
                 raise GeometryError(
                     f"{name} theta_s = {math.degrees(v):g} deg is outside the open range (0, 60) deg "
@@ -434,12 +434,12 @@ def _parallel(d: np.ndarray) -> np.ndarray:
 class JointLimits:
     """Largest angle between a joint's stub axis and the leg axis [rad] (paper Eq. 6d/6e).
 
-    Defaults are documented assumptions (the paper gives none): 35 deg for a universal
-    joint, 30 deg for a spherical rod-end joint.
+    Defaults are documented assumptions (the paper gives none): 35 deg for both the universal
+    joint and the spherical joint (a ball joint, not a plain rod-end bearing).
     """
 
     universal: float = math.radians(35.0)
-    spherical: float = math.radians(30.0)
+    spherical: float = math.radians(35.0)
 
     def __post_init__(self) -> None:
         for name in ("universal", "spherical"):
@@ -665,7 +665,7 @@ def _from_plain(tp: Any, value: Any, where: str) -> Any:
             return tuple(_from_plain(args[0], v, f"{where}[{i}]") for i, v in enumerate(value))
         if len(args) != len(value):
             raise DesignError(f"{where}: expected {len(args)} entries, got {len(value)}")
-        return tuple(_from_plain(a, v, f"{where}[{i}]") for i, (a, v) in enumerate(zip(args, value)))
+        return tuple(_from_plain(a, v, f"{where}[{i}]") for i, (a, v) in enumerate(zip(args, value, strict=True)))
     if tp is float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise DesignError(f"{where}: expected a number, got {value!r}")
@@ -712,14 +712,11 @@ def paper_design() -> Design:
     """
     geometry = HexagonGeometry()
     body = paper_moving_body()
-    # Stroke: the smallest 50 mm step covering the demanded range (0.34 m needed at
-    # theta_s = 10 deg) with margin; neutral at mid-stroke.
-    from stewart_pin.geometry import hexagon_joint_centres
-
-    centres = hexagon_joint_centres(geometry, body)
-    neutral_length = float(np.linalg.norm(centres.neutral_legs[0]))
-    stroke = 0.40
-    cylinder = Cylinder(bore=0.025, rod=0.012, stroke=stroke, closed_length=round(neutral_length - stroke / 2, 4))
+    # Stroke and closed length: chosen with this package's range check so that the whole
+    # demanded box (every DOF at its extreme at once) is reachable at theta_s = 10 deg
+    # (leg lengths 625..1112 mm); the basic motions alone need 708..992 mm.
+    stroke = 0.50
+    cylinder = Cylinder(bore=0.025, rod=0.012, stroke=stroke, closed_length=0.62)
     assumptions = (
         "theta_s = 10 deg on base and disc (not given in the paper; a design variable)",
         "disc modelled as a steel plate of radius r_t + 0.05 m = 0.35 m, mid-plane in the t_i plane; "
@@ -727,11 +724,11 @@ def paper_design() -> Design:
         "payload stands on the disc's top face, coaxial",
         "roll/pitch/yaw range +/-10 deg (lost in the paper's extraction)",
         "angular acceleration 200 deg/s^2 (the extraction is ambiguous between 20 and 200)",
-        f"stroke {stroke * 1e3:.0f} mm with neutral at mid-stroke (closed length "
-        f"{cylinder.closed_length * 1e3:.1f} mm); not given in the paper",
+        f"stroke {stroke * 1e3:.0f} mm, closed length {cylinder.closed_length * 1e3:.0f} mm: chosen to reach "
+        "the whole demanded box (all six DOF at their extremes together); not given in the paper",
         "leg bodies: steel tube barrel (5 mm wall), 12 mm steel rod, 0.3 kg U-joint cross "
         "(LegBodies.for_cylinder defaults; not in the paper)",
-        "joint limits: universal 35 deg, spherical 30 deg (not in the paper)",
+        "joint limits: 35 deg for the universal and the spherical joints (not in the paper)",
         "friction: Stribeck F_s = 150 N, F_c = 100 N, v_s = 0.01 m/s, sigma = 500 N s/m "
         "(placeholders for standard seals; not in the paper)",
         "valve: dead band e0 = 0.5 V, command range +/-10 V (not in the paper)",

@@ -79,7 +79,7 @@ class StribeckFriction:
         _check("friction smoothing_velocity", self.smoothing_velocity, "m/s")
 
     @classmethod
-    def none(cls) -> "StribeckFriction":
+    def none(cls) -> StribeckFriction:
         """A frictionless cylinder."""
         return cls(0.0, 0.0, 0.01, 0.0, 1.0e-3)
 

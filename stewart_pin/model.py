@@ -1,0 +1,362 @@
+"""The platform as a Pinocchio model: xacro -> URDF -> ``pin.Model`` + six loop-closure constraints.
+
+The URDF (``urdf/stewart_platform.urdf.xacro``, expanded with the design's numbers as xacro
+arguments) describes the open tree: the disc as a free body (a ``floating`` joint, which
+Pinocchio turns into a free-flyer) and six open universal–prismatic leg chains. The six
+spherical joints close the loops as Pinocchio ``PointAnchorConstraintModel`` objects (3-D point
+constraints between each rod tip ``T_i`` and the disc). See :class:`StewartPlatform`.
+
+Tree coordinates (``nq = 25``, ``nv = 24``): the free-flyer (platform frame position in the world,
+quaternion ``x y z w``; velocity = the LOCAL twist ``(R^T v, omega)``, acceleration = its time
+derivative), then per leg the two universal-joint angles ``(a_i, b_i)`` [rad] and the leg length
+``l_i`` [m] (the prismatic coordinate, measured from ``B_i`` to ``T_i``).
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from stewart_pin.design import Design
+from stewart_pin.errors import DesignError, ShapeError
+from stewart_pin.geometry import joint_centres
+from stewart_pin.kinematics import Kinematics, LegKinematics, LegRates, as_samples
+
+__all__ = ["XACRO_PATH", "urdf_arguments", "platform_urdf", "StewartPlatform", "TreeState"]
+
+XACRO_PATH = Path(__file__).resolve().parent.parent / "urdf" / "stewart_platform.urdf.xacro"
+"""The xacro file describing the open leg chains."""
+
+
+def _num(x: float) -> str:
+    return repr(float(x))
+
+
+def _vec(v) -> str:
+    return " ".join(_num(x) for x in v)
+
+
+def _rpy(rotation: np.ndarray) -> np.ndarray:
+    """URDF roll-pitch-yaw (``R = Rz(y) Ry(p) Rx(r)``) of a rotation matrix."""
+    pitch = math.asin(max(-1.0, min(1.0, -rotation[2, 0])))
+    roll = math.atan2(rotation[2, 1], rotation[2, 2])
+    yaw = math.atan2(rotation[1, 0], rotation[0, 0])
+    return np.array([roll, pitch, yaw])
+
+
+def urdf_arguments(design: Design) -> dict[str, str]:
+    """The xacro arguments (strings) that describe ``design`` in the xacro file."""
+    centres = joint_centres(design)
+    frames = Kinematics(centres).frames
+    legs, cyl = design.legs, design.cylinder
+    mass, com, inertia = design.moving_body.mass_properties()
+    com_platform = centres.body_origin + com  # mass centre in the platform frame
+    args = {
+        "cross_mass": _num(legs.cross.mass),
+        "cross_inertia": _num(legs.cross.inertia[0]),
+        "barrel_mass": _num(legs.barrel.mass),
+        "barrel_com_z": _num(legs.barrel.com[2]),
+        "barrel_ixx": _num(legs.barrel.inertia[0]),
+        "barrel_izz": _num(legs.barrel.inertia[2]),
+        "rod_mass": _num(legs.rod.mass),
+        "rod_com_z": _num(legs.rod.com[2]),
+        "rod_ixx": _num(legs.rod.inertia[0]),
+        "rod_izz": _num(legs.rod.inertia[2]),
+        "barrel_length": _num(legs.barrel_length),
+        "barrel_radius": _num(legs.barrel_diameter / 2),
+        "rod_length": _num(legs.rod_length),
+        "rod_radius": _num(legs.rod_diameter / 2),
+        "leg_min": _num(cyl.min_length),
+        "leg_max": _num(cyl.max_length),
+        "u_limit": _num(math.pi / 2 - 1e-3),
+        "platform_mass": _num(mass),
+        "platform_com": _vec(com_platform),
+        "platform_ixx": _num(inertia[0, 0]),
+        "platform_iyy": _num(inertia[1, 1]),
+        "platform_izz": _num(inertia[2, 2]),
+        "platform_ixy": _num(inertia[0, 1]),
+        "platform_ixz": _num(inertia[0, 2]),
+        "platform_iyz": _num(inertia[1, 2]),
+        "platform_visuals": ";".join(_platform_visuals(design, centres)),
+    }
+    base_r = float(np.linalg.norm(centres.base_stub_ends[:, :2], axis=1).max())
+    args["base_plate_radius"] = _num(base_r + 0.08)
+    args["base_plate_thickness"] = _num(0.03)
+    args["base_plate_z"] = _num(float(centres.base_stub_ends[:, 2].min()) - 0.015)
+    for i in range(6):
+        args[f"leg{i + 1}_xyz"] = _vec(centres.base[i])
+        args[f"leg{i + 1}_rpy"] = _vec(_rpy(frames.rotations[i]))
+    return args
+
+
+def _platform_visuals(design: Design, centres) -> list[str]:
+    records = []
+    origin = centres.body_origin
+    for solid in design.moving_body.solids:
+        c = origin + np.asarray(solid.centre)
+        colour = "payload_orange" if "payload" in solid.name else "disc_steel"
+        if solid.shape == "cylinder":
+            r, h = solid.dimensions
+            records.append(f"cylinder {_vec(c)} {_num(r)} {_num(h)} 0 {colour}")
+        elif solid.shape == "box":
+            records.append(f"box {_vec(c)} {_vec(solid.dimensions)} {colour}")
+        elif solid.shape == "ring":
+            (r,) = solid.dimensions
+            records.append(f"cylinder {_vec(c)} {_num(r)} {_num(0.01)} 0 {colour}")
+        else:  # custom mass properties: a small marker at the mass centre
+            records.append(f"sphere {_vec(c)} {_num(0.03)} 0 0 {colour}")
+    for t in centres.platform:  # spherical-joint housings on the disc
+        records.append(f"sphere {_vec(t)} {_num(0.025)} 0 0 joint_dark")
+    return records
+
+
+def platform_urdf(design: Design) -> str:
+    """The expanded URDF (XML string) of ``design``'s open tree."""
+    import xacro
+
+    doc = xacro.process_file(str(XACRO_PATH), mappings=urdf_arguments(design))
+    return doc.toprettyxml(indent="  ")
+
+
+class TreeState:
+    """Tree coordinates for a batch of platform samples (see the module docstring).
+
+    Attributes:
+        q: ``(..., 25)`` configurations, in Pinocchio's ``idx_q`` order.
+        v: ``(..., 24)`` velocities, or None.
+        a: ``(..., 24)`` accelerations, or None.
+        rates: the :class:`~stewart_pin.kinematics.LegRates` they came from (or None).
+    """
+
+    def __init__(self, q, v=None, a=None, kinematics=None, rates=None):
+        self.q, self.v, self.a, self.kinematics, self.rates = q, v, a, kinematics, rates
+
+
+class StewartPlatform:
+    """A design as a Pinocchio model with its six loop closures.
+
+    Attributes:
+        design: the :class:`~stewart_pin.design.Design`.
+        centres: its :class:`~stewart_pin.geometry.JointCentres`.
+        kinematics: the batched :class:`~stewart_pin.kinematics.Kinematics`.
+        urdf: the expanded URDF string.
+        model: the ``pin.Model`` of the open tree (nq = 25, nv = 24).
+        visual_model: the ``pin.GeometryModel`` of the visuals.
+        constraint_models: six ``pin.PointAnchorConstraintModel`` (rod tip of leg ``i`` against
+            the disc point ``T_i``), in leg order.
+        platform_joint: the free-flyer's joint id; ``leg_joints[i]`` = ids of (u1, u2, piston).
+    """
+
+    def __init__(self, design: Design):
+        if not isinstance(design, Design):
+            raise DesignError(f"StewartPlatform needs a Design, got {type(design).__name__}")
+        self.design = design
+        self.centres = joint_centres(design)
+        self.kinematics = Kinematics(self.centres)
+        self.urdf = platform_urdf(design)
+        self.model = pin.buildModelFromXML(self.urdf)
+        self.model.gravity = pin.Motion(np.array([0.0, 0.0, -9.81, 0.0, 0.0, 0.0]))
+        self.visual_model = pin.buildGeomFromUrdfString(self.model, self.urdf, pin.GeometryType.VISUAL)
+        self.data = self.model.createData()
+        m = self.model
+        if m.nq != 25 or m.nv != 24:
+            raise DesignError(f"unexpected tree size nq={m.nq}, nv={m.nv} (expected 25, 24)")
+        self.platform_joint = m.getJointId("platform")
+        self.leg_joints = [tuple(m.getJointId(f"leg{i}_{n}") for n in ("u1", "u2", "piston"))
+                           for i in range(1, 7)]
+        # our coordinate order -> Pinocchio's: q = [ff (7), leg1 (a, b, l), ..., leg6]
+        idx_q = [m.joints[self.platform_joint].idx_q + j for j in range(7)]
+        idx_v = [m.joints[self.platform_joint].idx_v + j for j in range(6)]
+        for ids in self.leg_joints:
+            idx_q += [m.joints[j].idx_q for j in ids]
+            idx_v += [m.joints[j].idx_v for j in ids]
+        self._idx_q = np.array(idx_q)
+        self._idx_v = np.array(idx_v)
+        self.actuated_v = np.array([m.joints[ids[2]].idx_v for ids in self.leg_joints])
+        """Velocity indices of the six prismatic (actuated) joints, in leg order."""
+        self.constraint_models = [
+            pin.PointAnchorConstraintModel(m, ids[2], pin.SE3.Identity(), self.platform_joint,
+                                           pin.SE3(np.eye(3), self.centres.platform[i]))
+            for i, ids in enumerate(self.leg_joints)
+        ]
+        self.constraint_datas = [c.createData() for c in self.constraint_models]
+
+    # -- public geometry ---------------------------------------------------------------------
+
+    @property
+    def base_joint_centres(self) -> np.ndarray:
+        """``(6, 3)`` universal-joint centres ``B_i``, world frame [m]."""
+        return self.centres.base.copy()
+
+    @property
+    def platform_joint_centres(self) -> np.ndarray:
+        """``(6, 3)`` spherical-joint centres ``T_i``, platform frame [m]."""
+        return self.centres.platform.copy()
+
+    @functools.cached_property
+    def _mass_properties(self):
+        mass, com, inertia = self.design.moving_body.mass_properties()
+        return mass, self.centres.body_origin + com, inertia
+
+    @property
+    def moving_mass(self) -> float:
+        """Mass of the moving body (disc + payload, as modelled) [kg]."""
+        return float(self._mass_properties[0])
+
+    @property
+    def moving_com(self) -> np.ndarray:
+        """``(3,)`` its mass centre in the platform frame [m]."""
+        return self._mass_properties[1].copy()
+
+    @property
+    def moving_inertia(self) -> np.ndarray:
+        """``(3, 3)`` its inertia about its mass centre, platform axes [kg m^2]."""
+        return self._mass_properties[2].copy()
+
+    # -- kinematics --------------------------------------------------------------------------
+
+    def inverse_kinematics(self, poses) -> LegKinematics:
+        """Leg lengths, axes and joint angles of poses ``(..., 6)``; see :mod:`stewart_pin.kinematics`."""
+        return self.kinematics.inverse_kinematics(poses)
+
+    def forward_kinematics(self, leg_lengths, initial_pose=None, **kwargs) -> np.ndarray:
+        """Pose ``(..., 6)`` from leg lengths ``(..., 6)`` [m] (Newton's method; see
+        :meth:`stewart_pin.kinematics.Kinematics.forward_kinematics`)."""
+        return self.kinematics.forward_kinematics(leg_lengths, initial_pose, **kwargs)
+
+    def jacobian(self, poses) -> np.ndarray:
+        """IK Jacobian ``(..., 6, 6)``: ``dl/dt = J (v_world, omega_platform)``."""
+        return self.kinematics.jacobian(poses)
+
+    def condition_numbers(self, poses) -> np.ndarray:
+        """Scaled condition numbers of the IK Jacobian over poses ``(..., 6)``."""
+        return self.kinematics.condition_numbers(poses)
+
+    # -- tree coordinates --------------------------------------------------------------------
+
+    def _leg_angles(self, k: np.ndarray):
+        """U-joint angles ``(a, b)`` and the local axis ``u = R_i^T k`` for leg axes ``(..., 6, 3)``."""
+        u = np.einsum("kji,...kj->...ki", self.kinematics.frames.rotations, k)
+        b = np.arcsin(np.clip(u[..., 0], -1.0, 1.0))
+        a = np.arctan2(-u[..., 1], u[..., 2])
+        return a, b, u
+
+    def tree_state(self, poses, velocities=None, accelerations=None) -> TreeState:
+        """Tree ``q`` (and ``v``, ``a`` when rates are given) satisfying the six loop closures.
+
+        Poses, velocities and accelerations follow the frames of :mod:`stewart_pin.kinematics`
+        (linear world frame, angular platform frame). The leg angles come in closed form from
+        the leg axis ``k = R_i Rx(a) Ry(b) e_z``, i.e. ``u = R_i^T k = (sin b, -sin a cos b,
+        cos a cos b)``; their rates from differentiating that once and twice.
+        """
+        poses = as_samples("poses", poses, "m, rad")
+        if velocities is None:
+            ik = self.kinematics.inverse_kinematics(poses)
+            rates = None
+        else:
+            acc = np.zeros_like(np.asarray(velocities, dtype=float)) if accelerations is None else accelerations
+            rates = self.kinematics.rates(poses, velocities, acc)
+            ik = rates.kinematics
+        batch = poses.shape[:-1]
+        a, b, u = self._leg_angles(ik.leg_axes)
+        ours = np.empty(batch + (25,))
+        ours[..., :3] = ik.positions
+        ours[..., 3:7] = _quaternions(ik.rotations)
+        legs = ours[..., 7:].reshape(batch + (6, 3))
+        legs[..., 0], legs[..., 1], legs[..., 2] = a, b, ik.leg_lengths
+        q = np.empty_like(ours)
+        q[..., self._idx_q] = ours
+        if rates is None:
+            return TreeState(q, kinematics=ik)
+        v, acc = self._tree_rates(rates, a, b, u)
+        return TreeState(q, v, acc, ik, rates)
+
+    def _tree_rates(self, rates: LegRates, a, b, u):
+        ik = rates.kinematics
+        batch = ik.poses.shape[:-1]
+        rot = ik.rotations
+        vel, acc = rates.velocities, rates.accelerations
+        w = vel[..., 3:]
+        ff_v = np.concatenate([np.einsum("...ji,...j->...i", rot, vel[..., :3]), w], axis=-1)
+        lin_body = np.einsum("...ji,...j->...i", rot, acc[..., :3]) - np.cross(w, ff_v[..., :3])
+        ff_a = np.concatenate([lin_body, acc[..., 3:]], axis=-1)
+        frames_t = self.kinematics.frames.rotations
+        ud = np.einsum("kji,...kj->...ki", frames_t, rates.axis_rates)
+        udd = np.einsum("kji,...kj->...ki", frames_t, rates.axis_accelerations)
+        cb = np.cos(b)
+        bd = ud[..., 0] / cb
+        bdd = (udd[..., 0] + np.sin(b) * bd**2) / cb
+        den = u[..., 1] ** 2 + u[..., 2] ** 2
+        num = u[..., 1] * ud[..., 2] - u[..., 2] * ud[..., 1]
+        ad = num / den
+        num_d = u[..., 1] * udd[..., 2] - u[..., 2] * udd[..., 1]
+        den_d = 2.0 * (u[..., 1] * ud[..., 1] + u[..., 2] * ud[..., 2])
+        add = num_d / den - num * den_d / den**2
+        ours_v = np.empty(batch + (24,))
+        ours_a = np.empty(batch + (24,))
+        ours_v[..., :6], ours_a[..., :6] = ff_v, ff_a
+        lv = ours_v[..., 6:].reshape(batch + (6, 3))
+        la = ours_a[..., 6:].reshape(batch + (6, 3))
+        lv[..., 0], lv[..., 1], lv[..., 2] = ad, bd, rates.leg_speeds
+        la[..., 0], la[..., 1], la[..., 2] = add, bdd, rates.leg_accelerations
+        v = np.empty_like(ours_v)
+        acc_tree = np.empty_like(ours_a)
+        v[..., self._idx_v] = ours_v
+        acc_tree[..., self._idx_v] = ours_a
+        return v, acc_tree
+
+    def neutral_configuration(self) -> np.ndarray:
+        """Tree ``q`` (25,) at the neutral pose."""
+        return self.tree_state(np.zeros(6)).q
+
+    # -- constraints -------------------------------------------------------------------------
+
+    def constraint_residuals(self, q, v=None, a=None) -> dict[str, np.ndarray]:
+        """Pinocchio's own loop-closure errors for one tree state.
+
+        Runs ``forwardKinematics(q, v, a)`` and each constraint model's ``calc`` and returns
+        ``{"position": (6, 3) [m], "velocity": (6, 3) [m/s], "acceleration": (6, 3) [m/s^2]}``:
+        the ``constraint_position_error``, ``constraint_velocity_error`` and
+        ``constraint_acceleration_error`` of the six point-anchor constraints, in leg order.
+        """
+        m, d = self.model, self.data
+        q = np.asarray(q, dtype=float)
+        if q.shape != (m.nq,):
+            raise ShapeError(f"q must have shape ({m.nq},), got {q.shape}")
+        v = np.zeros(m.nv) if v is None else np.asarray(v, dtype=float)
+        a = np.zeros(m.nv) if a is None else np.asarray(a, dtype=float)
+        pin.forwardKinematics(m, d, q, v, a)
+        for cm, cd in zip(self.constraint_models, self.constraint_datas, strict=True):
+            cm.calc(m, d, cd)
+        cds = self.constraint_datas
+        return {
+            "position": np.array([cd.constraint_position_error for cd in cds]),
+            "velocity": np.array([cd.constraint_velocity_error for cd in cds]),
+            "acceleration": np.array([cd.constraint_acceleration_error for cd in cds]),
+        }
+
+
+def _quaternions(rot: np.ndarray) -> np.ndarray:
+    """Unit quaternions ``(x, y, z, w)`` of rotation matrices ``(..., 3, 3)`` (Shepperd's method)."""
+    r = rot
+    tr = r[..., 0, 0] + r[..., 1, 1] + r[..., 2, 2]
+    cand = np.stack([
+        np.stack([1 + 2 * r[..., 0, 0] - tr, r[..., 0, 1] + r[..., 1, 0], r[..., 0, 2] + r[..., 2, 0],
+                  r[..., 2, 1] - r[..., 1, 2]], -1),
+        np.stack([r[..., 0, 1] + r[..., 1, 0], 1 + 2 * r[..., 1, 1] - tr, r[..., 1, 2] + r[..., 2, 1],
+                  r[..., 0, 2] - r[..., 2, 0]], -1),
+        np.stack([r[..., 0, 2] + r[..., 2, 0], r[..., 1, 2] + r[..., 2, 1], 1 + 2 * r[..., 2, 2] - tr,
+                  r[..., 1, 0] - r[..., 0, 1]], -1),
+        np.stack([r[..., 2, 1] - r[..., 1, 2], r[..., 0, 2] - r[..., 2, 0], r[..., 1, 0] - r[..., 0, 1],
+                  1 + tr], -1),
+    ], -2)  # (..., 4, 4): row j is 4 q_j * q
+    diag = np.stack([r[..., 0, 0], r[..., 1, 1], r[..., 2, 2], tr], -1)
+    diag = np.where(np.arange(4) < 3, 1 + 2 * diag - tr[..., None], 1 + tr[..., None])
+    j = np.argmax(diag, axis=-1)
+    qv = np.take_along_axis(cand, j[..., None, None], axis=-2)[..., 0, :]
+    qv = qv / np.linalg.norm(qv, axis=-1, keepdims=True)
+    return qv * np.where(qv[..., 3:4] < 0, -1.0, 1.0)
