@@ -178,6 +178,10 @@ class StewartPlatform:
         self._idx_v = np.array(idx_v)
         self.actuated_v = np.array([m.joints[ids[2]].idx_v for ids in self.leg_joints])
         """Velocity indices of the six prismatic (actuated) joints, in leg order."""
+        self._ff_v = np.arange(6) + m.joints[self.platform_joint].idx_v
+        self._leg_v = np.array([[m.joints[j].idx_v for j in ids] for ids in self.leg_joints])
+        # q indices of the universal-joint angles, interleaved (a1, b1, a2, b2, ...)
+        self._leg_angle_q = np.array([m.joints[j].idx_q for ids in self.leg_joints for j in ids[:2]])
         self.constraint_models = [
             pin.PointAnchorConstraintModel(m, ids[2], pin.SE3.Identity(), self.platform_joint,
                                            pin.SE3(np.eye(3), self.centres.platform[i]))
@@ -312,6 +316,26 @@ class StewartPlatform:
     def neutral_configuration(self) -> np.ndarray:
         """Tree ``q`` (25,) at the neutral pose."""
         return self.tree_state(np.zeros(6)).q
+
+    # -- dynamics ----------------------------------------------------------------------------
+
+    def inverse_dynamics(self, poses, velocities, accelerations, **kwargs):
+        """Closed-loop inverse dynamics; see :func:`stewart_pin.dynamics.inverse_dynamics`.
+
+        Poses ``(..., 6)`` [m, rad]; velocities ``(v, omega)`` with ``v`` in the world frame
+        [m/s] and ``omega`` in the platform frame [rad/s]; accelerations ``(dv/dt, d omega/dt)``
+        in the same frames [m/s^2, rad/s^2]. ``.actuator_forces`` ``(..., 6)`` [N] is positive
+        when the cylinder pushes the disc away from the base.
+        """
+        from stewart_pin.dynamics import inverse_dynamics
+
+        return inverse_dynamics(self, poses, velocities, accelerations, **kwargs)
+
+    def forward_dynamics(self, pose, velocity, actuator_forces):
+        """Platform acceleration under leg forces; see :func:`stewart_pin.dynamics.forward_dynamics`."""
+        from stewart_pin.dynamics import forward_dynamics
+
+        return forward_dynamics(self, pose, velocity, actuator_forces)
 
     # -- constraints -------------------------------------------------------------------------
 
