@@ -1,0 +1,104 @@
+"""The ``stewart-pin`` command line.
+
+Subcommands:
+
+- ``urdf``: write the expanded URDF of a design (the paper's platform by default);
+- ``range``: check a design against its demanded pose range (stroke, joint angles, conditioning);
+- ``report``: evaluate the paper's case (or a design file) end to end and write the report.
+
+Every subcommand takes ``--design FILE`` (a TOML design file; the paper's platform when omitted).
+Errors in the input are printed as one clear line and the command exits with status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from stewart_pin.errors import StewartError
+
+__all__ = ["main"]
+
+
+def _load(path: Path | None):
+    from stewart_pin.design import load_design, paper_design
+
+    return paper_design() if path is None else load_design(path)
+
+
+def _cmd_urdf(args: argparse.Namespace) -> int:
+    from stewart_pin.model import platform_urdf
+
+    text = platform_urdf(_load(args.design))
+    if args.output is None or str(args.output) == "-":
+        sys.stdout.write(text)
+    else:
+        args.output.parent.mkdir(parents=True, exist_ok=True)
+        args.output.write_text(text)
+        print(f"wrote {args.output}")
+    return 0
+
+
+def _cmd_range(args: argparse.Namespace) -> int:
+    from stewart_pin.model import StewartPlatform
+    from stewart_pin.workspace import check_range
+
+    platform = StewartPlatform(_load(args.design))
+    result = check_range(platform, axes_only=args.axes_only, interior=args.samples)
+    print(f"design: {platform.design.name}")
+    print(f"range: {'basic motions (one DOF at a time)' if args.axes_only else 'the whole demanded box'}")
+    print(result.summary())
+    return 0 if result.ok else 1
+
+
+def _cmd_report(args: argparse.Namespace) -> int:
+    from stewart_pin.report import write_report
+
+    motions = None if args.motions is None else [m.strip() for m in args.motions.split(",") if m.strip()]
+    summary = write_report(_load(args.design), args.out, motions=motions, sample_rate=args.sample_rate,
+                           progress=not args.quiet)
+    print(f"wrote the report to {args.out} ({summary['files']} files)")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="stewart-pin", description="Design electro-hydraulic Stewart platforms.")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    def with_design(p):
+        p.add_argument("--design", type=Path, default=None,
+                       help="design file (TOML, SI units); the paper's platform when omitted")
+        return p
+
+    p = with_design(sub.add_parser("urdf", help="write the expanded URDF of a design"))
+    p.add_argument("-o", "--output", type=Path, default=None, help="output file (stdout when omitted)")
+    p.set_defaults(func=_cmd_urdf)
+
+    p = with_design(sub.add_parser("range", help="check the demanded pose range: stroke, joint angles"))
+    p.add_argument("--axes-only", action="store_true", help="only the basic motions, one DOF at a time")
+    p.add_argument("--samples", type=int, default=8192, help="Sobol samples inside the box (default 8192)")
+    p.set_defaults(func=_cmd_range)
+
+    p = with_design(sub.add_parser("report", help="evaluate the design end to end and write the report"))
+    p.add_argument("--out", type=Path, default=Path("report"), help="output folder (default: report)")
+    p.add_argument("--motions", default=None,
+                   help="comma-separated motions: surge,sway,heave,roll,pitch,yaw,combined (default: all)")
+    p.add_argument("--sample-rate", type=float, default=1000.0, help="samples per second [Hz] (default 1000)")
+    p.add_argument("--quiet", action="store_true", help="no progress display")
+    p.set_defaults(func=_cmd_report)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except StewartError as exc:
+        print(f"stewart-pin {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
