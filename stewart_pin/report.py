@@ -1,0 +1,447 @@
+"""The report: the paper's case (or any design) end to end — what ``make report`` writes.
+
+For each motion (the six basic motions of SPEC §6 and a combined motion of all six DOF at once)
+it writes
+
+- ``<motion>.png``: a figure in the manner of the paper's Fig. 5a/5b — actuator position,
+  actuator force, top and bottom flows, top and bottom pressures and command voltage against
+  time, all six legs, units on every axis;
+- ``<motion>.csv``: every time history, columns named with unit and leg number;
+
+and overall ``summary.md`` / ``summary.json``: stroke needed, extreme joint angles, peak force,
+pressures, command and pump flow per motion and overall, hydraulic power, the fitted ``c_v`` —
+beside the paper's values (49.91 L/min in heave, ``c_v = 0.27``) with the difference and where it
+comes from — and every parameter used, in SI.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import json
+import math
+import sys
+import time as _time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from stewart_pin.design import DOF_NAMES, Design
+from stewart_pin.errors import InputError
+from stewart_pin.evaluate import Evaluation, evaluate
+from stewart_pin.hydraulics.parts import BAR, LPM, VALVE_COEFFICIENT_LPM_V_SQRTBAR
+from stewart_pin.model import StewartPlatform
+from stewart_pin.trajectory import Trajectory, basic_motion, combined_motion
+
+__all__ = ["MOTIONS", "PAPER_PUMP_FLOW_HEAVE_LPM", "PAPER_CV", "motion", "write_report", "csv_columns"]
+
+MOTIONS = (*DOF_NAMES, "combined")
+"""Motions the report knows: the six basic motions and all six DOF combined."""
+PAPER_PUMP_FLOW_HEAVE_LPM = 49.91
+"""The paper's maximum pump flow, during heave [L/min] (SPEC §7)."""
+PAPER_CV = 0.27
+"""The paper's fitted valve coefficient [L/min/(V sqrt(bar))] (SPEC §7)."""
+
+
+def motion(design: Design, name: str, *, sample_rate: float = 1000.0) -> Trajectory:
+    """The named motion for a design: a basic motion or ``"combined"`` (all six DOF together)."""
+    if name == "combined":
+        return combined_motion(design, list(DOF_NAMES), sample_rate=sample_rate, name="combined")
+    if name not in DOF_NAMES:
+        raise InputError(f"unknown motion {name!r}; choose from {', '.join(MOTIONS)}")
+    return basic_motion(design, name, sample_rate=sample_rate)
+
+
+class _Progress:
+    """A one-line progress display on stderr (quiet when disabled)."""
+
+    def __init__(self, total: int, enabled: bool):
+        self.total, self.done, self.enabled, self.t0 = total, 0, enabled, _time.perf_counter()
+
+    def step(self, what: str) -> None:
+        self.done += 1
+        if not self.enabled:
+            return
+        width = 24
+        filled = round(width * self.done / self.total)
+        bar = "#" * filled + "." * (width - filled)
+        sys.stderr.write(f"\r[{bar}] {self.done}/{self.total} {what:<40.40s} {_time.perf_counter() - self.t0:5.1f} s")
+        if self.done == self.total:
+            sys.stderr.write("\n")
+        sys.stderr.flush()
+
+
+# -- CSV ------------------------------------------------------------------------------------------
+
+
+def csv_columns() -> list[str]:
+    """The CSV header of a motion's time histories (units in the names, legs numbered 1..6)."""
+    cols = ["t_s"]
+    for stem in ("length_m", "speed_mps", "force_N", "friction_N", "p_bottom_bar", "p_top_bar", "command_V",
+                 "q_bottom_lpm", "q_top_lpm", "q_supply_lpm"):
+        cols += [f"{stem}_{i}" for i in range(1, 7)]
+    cols += ["q_pump_lpm", "q_demand_lpm", "power_hydraulic_kW"]
+    return cols
+
+
+def _csv_table(ev: Evaluation) -> np.ndarray:
+    return np.column_stack([
+        ev.time, ev.leg_lengths, ev.leg_speeds, ev.actuator_forces, ev.friction, ev.p_bottom / BAR, ev.p_top / BAR,
+        ev.command, ev.q_bottom / LPM, ev.q_top / LPM, ev.q_supply / LPM, ev.q_pump / LPM, ev.q_demand / LPM,
+        ev.hydraulic_power / 1e3,
+    ])
+
+
+def _write_csv(ev: Evaluation, path: Path) -> None:
+    with open(path, "w", newline="") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(csv_columns())
+        for row in _csv_table(ev):
+            writer.writerow([f"{x:.9g}" for x in row])
+
+
+# -- figures --------------------------------------------------------------------------------------
+
+
+def _figure(ev: Evaluation, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t = ev.time
+    panels = [
+        ("actuator position [mm]", ev.piston_positions * 1e3),
+        ("actuator force [N]", ev.actuator_forces),
+        ("bottom flow q_b [L/min]", ev.q_bottom / LPM),
+        ("top flow q_t [L/min]", ev.q_top / LPM),
+        ("bottom pressure p_b [bar]", ev.p_bottom / BAR),
+        ("top pressure p_t [bar]", ev.p_top / BAR),
+        ("command voltage e [V]", ev.command),
+        ("pump flow [L/min]", None),
+    ]
+    fig, axes = plt.subplots(4, 2, figsize=(11, 11), sharex=True)
+    colours = plt.get_cmap("tab10").colors
+    for ax, (label, data) in zip(axes.flat, panels, strict=True):
+        if data is None:
+            ax.plot(t, ev.q_pump / LPM, color="k", lw=1.4, label="pump Q = sum q_s")
+            ax.plot(t, ev.q_demand / LPM, color="0.5", lw=1.0, ls="--", label="cylinder demand (no leakage)")
+            ax.legend(fontsize=8, loc="best")
+        else:
+            for leg in range(6):
+                ax.plot(t, data[:, leg], lw=1.0, color=colours[leg], label=f"leg {leg + 1}")
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    design = ev.design
+    axes[3, 0].axhline(design.valve.max_command, color="r", lw=0.8, ls=":")
+    axes[3, 0].axhline(-design.valve.max_command, color="r", lw=0.8, ls=":")
+    for ax in (axes[2, 0], axes[2, 1]):
+        ax.axhline(design.supply.supply_pressure / BAR, color="r", lw=0.8, ls=":")
+    axes[0, 0].axhline(design.cylinder.stroke * 1e3, color="r", lw=0.8, ls=":")
+    axes[0, 0].axhline(0.0, color="r", lw=0.8, ls=":")
+    axes[0, 1].legend(fontsize=7, ncol=3, loc="best")
+    for ax in axes[-1]:
+        ax.set_xlabel("time [s]")
+    status = "feasible" if ev.feasible else f"{len(ev.findings)} finding(s): " + "; ".join(
+        str(f) for f in ev.findings[:2])
+    fig.suptitle(f"{ev.trajectory.name} — {design.name}\n{status}", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
+# -- summary --------------------------------------------------------------------------------------
+
+
+def _motion_summary(ev: Evaluation) -> dict[str, Any]:
+    p = ev.peaks()
+    return {
+        "samples": len(ev.time),
+        "duration_s": float(ev.time[-1] - ev.time[0]),
+        "stroke_used_mm": p["stroke_used"] * 1e3,
+        "leg_length_min_mm": float(ev.leg_lengths.min()) * 1e3,
+        "leg_length_max_mm": float(ev.leg_lengths.max()) * 1e3,
+        "max_universal_angle_deg": math.degrees(p["max_universal_angle"]),
+        "max_spherical_angle_deg": math.degrees(p["max_spherical_angle"]),
+        "peak_force_N": p["peak_force"],
+        "peak_friction_N": p["peak_friction"],
+        "peak_p_bottom_bar": p["peak_p_bottom"] / BAR,
+        "peak_p_top_bar": p["peak_p_top"] / BAR,
+        "min_pressure_bar": p["min_pressure"] / BAR,
+        "peak_command_V": p["peak_command"],
+        "peak_pump_flow_lpm": p["peak_pump_flow"] / LPM,
+        "peak_demand_flow_lpm": p["peak_demand_flow"] / LPM,
+        "peak_hydraulic_power_kW": p["peak_hydraulic_power"] / 1e3,
+        "peak_piston_speed_mps": p["peak_speed"],
+        "worst_statics_condition": p["worst_condition"],
+        "feasible": ev.feasible,
+        "findings": [str(f) for f in ev.findings],
+        "margins": {k: {"value": v, "unit": u} for k, (v, u) in ev.margins.items()},
+    }
+
+
+def _design_parameters(design: Design) -> dict[str, Any]:
+    """Every parameter of the design, SI (the same values a design file stores)."""
+    return design.to_dict()
+
+
+def _valve_fit(design: Design) -> dict[str, Any]:
+    from stewart_pin.hydraulics.calibration import fit_all_readings, load_valve_curve
+
+    curve = load_valve_curve()
+    leak = _leakage_percent(design)
+    fits = fit_all_readings(curve, leakage_percent=leak, dead_band=design.valve.dead_band)
+    rows = [{"reading": f.reading, "c_v_lpm_per_V_sqrtbar": f.flow_coefficient_lpm,
+             "c_v_SI": f.flow_coefficient, "rms_residual_lpm": f.rms_residual_lpm,
+             "difference_from_paper_percent": 100.0 * (f.flow_coefficient_lpm - PAPER_CV) / PAPER_CV}
+            for f in fits]
+    return {"valve": curve.name, "points": int(curve.command.size),
+            "source": curve.source.splitlines()[0] if curve.source else "", "leakage_percent": leak,
+            "dead_band_V": design.valve.dead_band, "fits": rows, "paper_c_v": PAPER_CV,
+            "c_v_used_lpm_per_V_sqrtbar": design.valve.flow_coefficient / VALVE_COEFFICIENT_LPM_V_SQRTBAR}
+
+
+def _leakage_percent(design: Design) -> float:
+    v = design.valve
+    ratio = v.leakage_coefficient / (v.flow_coefficient * (v.max_command - v.dead_band))
+    # invert c_l = c_v (e_max - e0) p / (200 - 2 p)
+    return 200.0 * ratio / (1.0 + 2.0 * ratio)
+
+
+def _no_leak(design: Design) -> Design:
+    return dataclasses.replace(design, valve=dataclasses.replace(design.valve, leakage_coefficient=0.0),
+                               name=f"{design.name} (no valve leakage)")
+
+
+def write_report(design: Design, out: str | Path, *, motions: list[str] | None = None,
+                 sample_rate: float = 1000.0, progress: bool = True) -> dict[str, Any]:
+    """Evaluate ``design`` on the motions and write figures, CSVs and the summary to ``out``.
+
+    Returns the summary (the content of ``summary.json``) with ``"files"``: the number written.
+    """
+    names = list(MOTIONS) if motions is None else list(motions)
+    for name in names:
+        if name not in MOTIONS:
+            raise InputError(f"unknown motion {name!r}; choose from {', '.join(MOTIONS)}")
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    steps = 2 + 3 * len(names) + (1 if "heave" in names else 0) + 1
+    bar = _Progress(steps, progress)
+    platform = StewartPlatform(design)
+    bar.step("model")
+    from stewart_pin.workspace import check_range
+
+    box = check_range(platform)
+    axes = check_range(platform, axes_only=True)
+    bar.step("range check")
+    results: dict[str, Any] = {}
+    evaluations: dict[str, Evaluation] = {}
+    files = 0
+    for name in names:
+        traj = motion(design, name, sample_rate=sample_rate)
+        ev = evaluate(platform, traj)
+        evaluations[name] = ev
+        bar.step(f"{name}: dynamics + hydraulics")
+        _write_csv(ev, out / f"{name}.csv")
+        bar.step(f"{name}: csv")
+        _figure(ev, out / f"{name}.png")
+        bar.step(f"{name}: figure")
+        results[name] = _motion_summary(ev)
+        files += 2
+    comparison: dict[str, Any] = {}
+    if "heave" in evaluations:
+        heave = evaluations["heave"]
+        ours = float(heave.q_pump.max()) / LPM
+        demand = float(heave.q_demand.max()) / LPM
+        no_leak = evaluate(StewartPlatform(_no_leak(design)), heave.trajectory)
+        no_leak_flow = float(no_leak.q_pump.max()) / LPM
+        _figure(no_leak, out / "heave_no_leakage.png")
+        files += 1
+        bar.step("heave without valve leakage")
+        comparison = {
+            "paper_peak_pump_flow_heave_lpm": PAPER_PUMP_FLOW_HEAVE_LPM,
+            "peak_pump_flow_heave_lpm": ours,
+            "difference_percent": 100.0 * (ours - PAPER_PUMP_FLOW_HEAVE_LPM) / PAPER_PUMP_FLOW_HEAVE_LPM,
+            "peak_demand_flow_heave_lpm": demand,
+            "demand_difference_percent": 100.0 * (demand - PAPER_PUMP_FLOW_HEAVE_LPM) / PAPER_PUMP_FLOW_HEAVE_LPM,
+            "peak_pump_flow_heave_no_leakage_lpm": no_leak_flow,
+            "no_leakage_difference_percent": 100.0 * (no_leak_flow - PAPER_PUMP_FLOW_HEAVE_LPM)
+            / PAPER_PUMP_FLOW_HEAVE_LPM,
+            "alternative_figure": "heave_no_leakage.png",
+        }
+    overall = _overall(results)
+    summary: dict[str, Any] = {
+        "design": design.name,
+        "assumptions": list(design.assumptions),
+        "motions": results,
+        "overall": overall,
+        "paper_comparison": comparison,
+        "valve_fit": _valve_fit(design),
+        "power_pack": _power_pack(design, evaluations),
+        "range_check": {
+            "box": _range_summary(box),
+            "basic_motions": _range_summary(axes),
+        },
+        "parameters_SI": _design_parameters(design),
+    }
+    bar.step("summary")
+    (out / "summary.json").write_text(json.dumps(summary, indent=2, default=_json_default))
+    (out / "summary.md").write_text(_markdown(summary))
+    files += 2
+    summary["files"] = files
+    return summary
+
+
+def _json_default(obj):
+    if isinstance(obj, (np.floating, np.integer)):
+        return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    raise TypeError(type(obj).__name__)
+
+
+def _range_summary(rc) -> dict[str, Any]:
+    return {
+        "samples": len(rc.poses),
+        "leg_length_min_mm": float(rc.min_lengths.min()) * 1e3,
+        "leg_length_max_mm": float(rc.max_lengths.max()) * 1e3,
+        "stroke_needed_mm": rc.stroke_needed * 1e3,
+        "cylinder_stroke_mm": rc.cylinder_stroke * 1e3,
+        "max_universal_angle_deg": math.degrees(float(rc.max_base_angles.max())),
+        "max_spherical_angle_deg": math.degrees(float(rc.max_platform_angles.max())),
+        "worst_condition": rc.worst_condition,
+        "ok": rc.ok,
+        "findings": [str(f) for f in rc.findings],
+    }
+
+
+def _overall(results: dict[str, Any]) -> dict[str, Any]:
+    if not results:
+        return {}
+
+    def worst(key, fn=max):
+        name = fn(results, key=lambda m: results[m][key])
+        return {"value": results[name][key], "motion": name}
+
+    return {
+        "stroke_used_mm": worst("stroke_used_mm"),
+        "max_universal_angle_deg": worst("max_universal_angle_deg"),
+        "max_spherical_angle_deg": worst("max_spherical_angle_deg"),
+        "peak_force_N": worst("peak_force_N"),
+        "peak_p_bottom_bar": worst("peak_p_bottom_bar"),
+        "peak_p_top_bar": worst("peak_p_top_bar"),
+        "min_pressure_bar": worst("min_pressure_bar", min),
+        "peak_command_V": worst("peak_command_V"),
+        "peak_pump_flow_lpm": worst("peak_pump_flow_lpm"),
+        "peak_demand_flow_lpm": worst("peak_demand_flow_lpm"),
+        "peak_hydraulic_power_kW": worst("peak_hydraulic_power_kW"),
+        "feasible": all(r["feasible"] for r in results.values()),
+    }
+
+
+def _power_pack(design: Design, evaluations: dict[str, Evaluation]) -> dict[str, Any]:
+    """Pump sizing from the largest pump flow over the motions (formulas in the hydraulics notes)."""
+    if not evaluations:
+        return {}
+    q_peak = max(float(ev.q_pump.max()) for ev in evaluations.values())
+    try:
+        from stewart_pin.hydraulics.powerpack import size_power_pack
+    except ImportError:  # pragma: no cover - the hydraulics package ships it
+        size_power_pack = None
+    if size_power_pack is not None:
+        all_q = np.concatenate([ev.q_pump for ev in evaluations.values()])
+        sizing = size_power_pack(all_q, design.supply)
+        return sizing.as_dict() if hasattr(sizing, "as_dict") else dataclasses.asdict(sizing)
+    p = design.supply.supply_pressure
+    return {"peak_flow_lpm": q_peak / LPM, "pressure_bar": p / BAR, "hydraulic_power_kW": p * q_peak / 1e3}
+
+
+def _fmt(v, digits=2):
+    return f"{v:.{digits}f}"
+
+
+def _markdown(s: dict[str, Any]) -> str:
+    lines = [f"# stewart-pin report: {s['design']}", ""]
+    motions = s["motions"]
+    if motions:
+        lines += ["## Per motion", "",
+                  "| motion | stroke used [mm] | max U angle [deg] | max S angle [deg] | peak force [N] | "
+                  "peak p_b [bar] | peak p_t [bar] | min p [bar] | peak command [V] | peak pump flow [L/min] | "
+                  "cylinder demand [L/min] | peak power [kW] | feasible |",
+                  "|---|" + "---:|" * 11 + "---|"]
+        for name, r in motions.items():
+            lines.append(
+                f"| {name} | {_fmt(r['stroke_used_mm'], 1)} | {_fmt(r['max_universal_angle_deg'])} | "
+                f"{_fmt(r['max_spherical_angle_deg'])} | {_fmt(r['peak_force_N'], 0)} | "
+                f"{_fmt(r['peak_p_bottom_bar'], 1)} | {_fmt(r['peak_p_top_bar'], 1)} | {_fmt(r['min_pressure_bar'], 1)} | "
+                f"{_fmt(r['peak_command_V'])} | {_fmt(r['peak_pump_flow_lpm'])} | {_fmt(r['peak_demand_flow_lpm'])} | "
+                f"{_fmt(r['peak_hydraulic_power_kW'])} | {'yes' if r['feasible'] else 'NO'} |")
+        o = s["overall"]
+        lines += ["", "Overall: " + ", ".join([
+            f"stroke used {_fmt(o['stroke_used_mm']['value'], 1)} mm ({o['stroke_used_mm']['motion']})",
+            f"peak force {_fmt(o['peak_force_N']['value'], 0)} N ({o['peak_force_N']['motion']})",
+            f"peak command {_fmt(o['peak_command_V']['value'])} V ({o['peak_command_V']['motion']})",
+            f"peak pump flow {_fmt(o['peak_pump_flow_lpm']['value'])} L/min ({o['peak_pump_flow_lpm']['motion']})",
+        ]) + ".", ""]
+        findings = [(m, f) for m, r in motions.items() for f in r["findings"]]
+        lines += ["### Findings", ""]
+        lines += [f"- {m}: {f}" for m, f in findings] or ["- none: every motion is feasible within every limit"]
+        lines.append("")
+    c = s["paper_comparison"]
+    if c:
+        lines += [
+            "## Against the paper", "",
+            "| quantity | paper | this model | difference |", "|---|---:|---:|---:|",
+            f"| peak pump flow in heave, valve model with leakage [L/min] | {c['paper_peak_pump_flow_heave_lpm']} | "
+            f"{_fmt(c['peak_pump_flow_heave_lpm'])} | {c['difference_percent']:+.1f} % |",
+            f"| peak pump flow in heave, no valve leakage [L/min] | {c['paper_peak_pump_flow_heave_lpm']} | "
+            f"{_fmt(c['peak_pump_flow_heave_no_leakage_lpm'])} | {c['no_leakage_difference_percent']:+.1f} % |",
+            f"| cylinders' kinematic demand in heave, sum A_b v [L/min] | {c['paper_peak_pump_flow_heave_lpm']} | "
+            f"{_fmt(c['peak_demand_flow_heave_lpm'])} | {c['demand_difference_percent']:+.1f} % |",
+            f"| valve coefficient c_v used [L/min/(V sqrt(bar))] | {PAPER_CV} | "
+            f"{_fmt(s['valve_fit']['c_v_used_lpm_per_V_sqrtbar'], 3)} | taken from the paper |",
+            "",
+        ]
+        if abs(c["difference_percent"]) > 10.0:
+            lines += [
+                "The pump flow differs from the paper's by more than 10 %. The assumption that drives the "
+                "difference is the **valve leakage reading**: SPEC Eq. 17 makes the leakage 20 % of the "
+                "maximum discharge and every metered edge leaks, so the valves pass leakage flow on top of "
+                "what the cylinders take. The paper's 49.91 L/min matches the cylinders' own demand "
+                "(sum of A_b v over the six legs) without leakage; under that alternative reading "
+                f"(leakage coefficient 0) this model gives {_fmt(c['peak_pump_flow_heave_no_leakage_lpm'])} L/min, "
+                f"{c['no_leakage_difference_percent']:+.1f} % from the paper "
+                f"(figure: `{c['alternative_figure']}`). The remaining difference comes from theta_s, "
+                "which the paper does not give (the kinematic demand spans 49-52 L/min for theta_s "
+                "between 1 and 25 deg).", ""]
+    v = s["valve_fit"]
+    lines += ["## Valve coefficient", "",
+              f"Fit of `c_v` to {v['points']} flow-versus-command points of the {v['valve']} "
+              f"(dead band {v['dead_band_V']} V, leakage {v['leakage_percent']:.1f} %). "
+              f"{v['source']}", "",
+              "| reading | c_v [L/min/(V sqrt(bar))] | vs paper's 0.27 | rms residual [L/min] |",
+              "|---|---:|---:|---:|"]
+    for f in v["fits"]:
+        lines.append(f"| {f['reading']} | {f['c_v_lpm_per_V_sqrtbar']:.4f} | "
+                     f"{f['difference_from_paper_percent']:+.1f} % | {f['rms_residual_lpm']:.3f} |")
+    lines += ["", "The paper's 0.27 is the per-edge, consumer-flow reading; the report's evaluations use "
+              f"c_v = {v['c_v_used_lpm_per_V_sqrtbar']:.3f} as the design states.", ""]
+    pp = s["power_pack"]
+    if pp:
+        lines += ["## Power pack", ""]
+        lines += [f"- {k}: {val:.4g}" if isinstance(val, float) else f"- {k}: {val}" for k, val in pp.items()]
+        lines.append("")
+    lines += ["## Range check (kinematics)", ""]
+    for label, key in (("whole demanded box", "box"), ("basic motions only", "basic_motions")):
+        r = s["range_check"][key]
+        lines.append(f"- {label} ({r['samples']} poses): leg length {_fmt(r['leg_length_min_mm'], 1)}.."
+                     f"{_fmt(r['leg_length_max_mm'], 1)} mm, stroke needed {_fmt(r['stroke_needed_mm'], 1)} mm "
+                     f"of {_fmt(r['cylinder_stroke_mm'], 0)} mm, joint angles up to "
+                     f"{_fmt(r['max_universal_angle_deg'])} deg (universal) / {_fmt(r['max_spherical_angle_deg'])} deg "
+                     f"(spherical), worst condition {r['worst_condition']:.3g}: "
+                     + ("ok" if r["ok"] else "; ".join(r["findings"])))
+    lines += ["", "## Assumptions (values not given by the paper)", ""]
+    lines += [f"- {a}" for a in s["assumptions"]]
+    lines += ["", "Every parameter used, in SI, is in `summary.json` under `parameters_SI`.", ""]
+    return "\n".join(lines)
