@@ -22,6 +22,7 @@ from stewart_pin.errors import (
     StewartError,
     UnreachablePoseError,
 )
+from stewart_pin.model import StewartPlatform
 
 __all__ = [
     "ConvergenceError",
@@ -39,6 +40,7 @@ __all__ = [
     "ShapeError",
     "Solid",
     "StewartError",
+    "StewartPlatform",
     "UnreachablePoseError",
     "load_design",
     "paper_design",

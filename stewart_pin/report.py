@@ -374,7 +374,8 @@ def _markdown(s: dict[str, Any]) -> str:
             lines.append(
                 f"| {name} | {_fmt(r['stroke_used_mm'], 1)} | {_fmt(r['max_universal_angle_deg'])} | "
                 f"{_fmt(r['max_spherical_angle_deg'])} | {_fmt(r['peak_force_N'], 0)} | "
-                f"{_fmt(r['peak_p_bottom_bar'], 1)} | {_fmt(r['peak_p_top_bar'], 1)} | {_fmt(r['min_pressure_bar'], 1)} | "
+                f"{_fmt(r['peak_p_bottom_bar'], 1)} | {_fmt(r['peak_p_top_bar'], 1)} | "
+                f"{_fmt(r['min_pressure_bar'], 1)} | "
                 f"{_fmt(r['peak_command_V'])} | {_fmt(r['peak_pump_flow_lpm'])} | {_fmt(r['peak_demand_flow_lpm'])} | "
                 f"{_fmt(r['peak_hydraulic_power_kW'])} | {'yes' if r['feasible'] else 'NO'} |")
         o = s["overall"]

@@ -1,0 +1,110 @@
+"""The report: its numbers are the pipeline's, its CSVs complete, its figures real, its CLI works."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+import stewart_pin as sp
+from stewart_pin.cli import main as cli_main
+from stewart_pin.evaluate import evaluate
+from stewart_pin.hydraulics.parts import BAR, LPM
+from stewart_pin.report import MOTIONS, PAPER_PUMP_FLOW_HEAVE_LPM, csv_columns, motion, write_report
+
+RATE = 200.0  # Hz: short trajectories keep the test fast
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory, paper):
+    out = tmp_path_factory.mktemp("report")
+    summary = write_report(paper, out, motions=["heave", "roll"], sample_rate=RATE, progress=False)
+    return out, summary
+
+
+def test_summary_numbers_are_the_pipelines(report, platform, paper):
+    out, summary = report
+    on_disk = json.loads((out / "summary.json").read_text())
+    for name in ("heave", "roll"):
+        ev = evaluate(platform, motion(paper, name, sample_rate=RATE))
+        got = on_disk["motions"][name]
+        assert got["peak_pump_flow_lpm"] == pytest.approx(ev.q_pump.max() / LPM, rel=1e-12)
+        assert got["peak_force_N"] == pytest.approx(np.abs(ev.actuator_forces).max(), rel=1e-12)
+        assert got["peak_p_bottom_bar"] == pytest.approx(ev.p_bottom.max() / BAR, rel=1e-12)
+        assert got["peak_command_V"] == pytest.approx(np.abs(ev.command).max(), rel=1e-12)
+        assert got["stroke_used_mm"] == pytest.approx(np.ptp(ev.leg_lengths, axis=0).max() * 1e3, rel=1e-12)
+        assert got["max_spherical_angle_deg"] == pytest.approx(np.degrees(ev.platform_joint_angles.max()))
+        assert got["feasible"] == ev.feasible
+    comparison = on_disk["paper_comparison"]
+    assert comparison["paper_peak_pump_flow_heave_lpm"] == PAPER_PUMP_FLOW_HEAVE_LPM
+    assert comparison["peak_pump_flow_heave_lpm"] == on_disk["motions"]["heave"]["peak_pump_flow_lpm"]
+    # the parameters block is the design itself, in SI
+    assert sp.Design.from_dict(on_disk["parameters_SI"]) == paper
+
+
+def test_heave_demand_is_near_the_papers_figure(report):
+    """Independent check of SPEC §7: sum_i A_b v_i in heave at 0.3 m/s is 49-52 L/min."""
+    _, summary = report
+    demand = summary["paper_comparison"]["peak_demand_flow_heave_lpm"]
+    assert 49.0 < demand < 52.0
+    flow = summary["paper_comparison"]["peak_pump_flow_heave_lpm"]
+    if abs(flow - PAPER_PUMP_FLOW_HEAVE_LPM) > 0.1 * PAPER_PUMP_FLOW_HEAVE_LPM:
+        md = (report[0] / "summary.md").read_text()
+        assert "leakage" in md and "heave_no_leakage.png" in md
+        assert (report[0] / "heave_no_leakage.png").exists()
+
+
+def test_csv_columns_are_complete(report):
+    out, _ = report
+    with open(out / "heave.csv") as fh:
+        rows = list(csv.reader(fh))
+    header = rows[0]
+    assert header == csv_columns()
+    for stem in ("length_m", "speed_mps", "force_N", "friction_N", "p_bottom_bar", "p_top_bar", "command_V",
+                 "q_supply_lpm"):
+        assert all(f"{stem}_{i}" in header for i in range(1, 7))
+    assert {"t_s", "q_pump_lpm"} <= set(header)
+    data = np.array(rows[1:], dtype=float)
+    assert data.shape[1] == len(header) and np.all(np.isfinite(data))
+    assert data[0, 0] == 0.0 and np.all(np.diff(data[:, 0]) > 0)
+
+
+def test_figures_are_written_and_not_blank(report):
+    import matplotlib.image as mpimg
+
+    out, _ = report
+    for name in ("heave", "roll"):
+        img = mpimg.imread(out / f"{name}.png")
+        assert img.shape[0] > 500 and img.shape[1] > 500
+        rgb = img[..., :3]
+        assert rgb.std() > 0.05  # not a blank canvas
+        # coloured curves are present (the legs' lines; axes, text and grid are grey)
+        saturated = (rgb.max(axis=-1) - rgb.min(axis=-1)) > 0.3
+        assert saturated.sum() > 2000
+
+
+def test_summary_markdown_names_the_papers_values(report):
+    md = (report[0] / "summary.md").read_text()
+    assert "49.91" in md and "0.27" in md and "Assumptions" in md
+
+
+def test_cli_report_and_errors(tmp_path, capsys):
+    assert cli_main(["report", "--out", str(tmp_path / "r"), "--motions", "yaw", "--sample-rate", "100",
+                     "--quiet"]) == 0
+    assert (tmp_path / "r" / "yaw.png").exists() and (tmp_path / "r" / "summary.md").exists()
+    assert cli_main(["report", "--out", str(tmp_path / "r2"), "--motions", "wobble", "--quiet"]) == 2
+    assert "wobble" in capsys.readouterr().err
+    assert cli_main(["report", "--design", str(tmp_path / "nope.toml"), "--out", str(tmp_path / "r3")]) == 2
+
+
+def test_cli_urdf_and_range(tmp_path, capsys):
+    assert cli_main(["urdf", "-o", str(tmp_path / "p.urdf")]) == 0
+    assert "<robot" in (tmp_path / "p.urdf").read_text()
+    assert cli_main(["range", "--axes-only"]) == 0
+    assert "stroke needed" in capsys.readouterr().out
+
+
+def test_motion_names():
+    assert MOTIONS[-1] == "combined" and len(MOTIONS) == 7
