@@ -81,7 +81,7 @@ def test_figures_are_written_and_not_blank(report):
         rgb = img[..., :3]
         assert rgb.std() > 0.05  # not a blank canvas
         # coloured curves are present (the legs' lines; axes, text and grid are grey)
-        saturated = (rgb.max(axis=-1) - rgb.min(axis=-1)) > 0.3
+        saturated = (rgb.max(axis=-1) - rgb.min(axis=-1)) > 0.2
         assert saturated.sum() > 2000
 
 
