@@ -13,6 +13,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+import numpy.typing as npt
 
 from stewart_pin.errors import HydraulicsError
 
@@ -25,7 +29,14 @@ __all__ = [
     "Valve",
     "Supply",
     "leakage_coefficient",
+    "DropConvention",
+    "edge_pressure_drop",
 ]
+
+DropConvention = Literal["total", "per_edge"]
+"""How a catalogue's rated valve pressure drop is shared by the two metering edges:
+``"total"`` = the rated drop is over both edges (P->A plus B->T), so each edge sees half;
+``"per_edge"`` = each edge sees the full rated drop."""
 
 LPM = 1.0 / 60000.0
 """One litre per minute in [m^3/s]."""
@@ -82,6 +93,25 @@ class StribeckFriction:
     def none(cls) -> StribeckFriction:
         """A frictionless cylinder."""
         return cls(0.0, 0.0, 0.01, 0.0, 1.0e-3)
+
+    def force(self, speed: npt.ArrayLike) -> npt.NDArray[np.float64]:
+        """Friction force at piston speed ``v``, vectorised over any array shape.
+
+        ``F_f(v) = [F_c + (F_s - F_c) exp(-(v/v_s)^2)] tanh(v/v_eps) + sigma v``.
+
+        Args:
+            speed: Piston speed v [m/s], any shape; positive extends the leg.
+
+        Returns:
+            Friction force [N], same shape as ``speed``. It has the sign of ``v`` (it opposes
+            the motion, so the actuator has to supply it: ``p_b A_b - p_t A_t = f + F_f(v)``);
+            ``F_f(0) = 0``.
+        """
+        v = np.asarray(speed, dtype=float)
+        stribeck = self.coulomb_force + (self.static_force - self.coulomb_force) * np.exp(
+            -((v / self.stribeck_velocity) ** 2)
+        )
+        return stribeck * np.tanh(v / self.smoothing_velocity) + self.viscous_coefficient * v
 
 
 @dataclass(frozen=True)
@@ -150,6 +180,26 @@ class Cylinder:
         return self.closed_length + self.stroke
 
 
+def edge_pressure_drop(rated_pressure_drop: float, drop_convention: str) -> float:
+    """Pressure drop over one metering edge at a catalogue rating [Pa].
+
+    Args:
+        rated_pressure_drop: The catalogue's rated valve pressure drop dp_v [Pa].
+        drop_convention: ``"total"`` (each edge sees ``dp_v / 2``; how Rexroth rates the 4WRE:
+            10 bar valve drop = 5 bar per control edge) or ``"per_edge"`` (each edge sees
+            ``dp_v``).
+
+    Raises:
+        HydraulicsError: an unknown convention or a non-positive drop.
+    """
+    _check("rated_pressure_drop", rated_pressure_drop, "Pa")
+    if drop_convention == "total":
+        return rated_pressure_drop / 2.0
+    if drop_convention == "per_edge":
+        return rated_pressure_drop
+    raise HydraulicsError(f"drop_convention must be 'total' or 'per_edge', got {drop_convention!r}")
+
+
 def leakage_coefficient(flow_coefficient: float, max_command: float, dead_band: float,
                         leakage_percent: float) -> float:
     """Leakage coefficient from the leakage share of the maximum discharge (SPEC Eq. 17).
@@ -194,6 +244,67 @@ class Valve:
             raise HydraulicsError(
                 f"valve dead_band {self.dead_band:g} V must be below max_command {self.max_command:g} V"
             )
+
+    @property
+    def leakage_percent(self) -> float:
+        """Leakage as a share of the maximum supply flow, p [%] (SPEC Eq. 17 inverted).
+
+        ``p = 200 c_l / (c_v (e_max - e0) + 2 c_l)``: at no load with equal drops over the
+        metering edges, the two closed edges leak ``2 c_l sqrt(dp)`` of the
+        ``[c_v (e_max - e0) + 2 c_l] sqrt(dp)`` the pump delivers at full command.
+        """
+        opening = self.flow_coefficient * (self.max_command - self.dead_band)
+        return 200.0 * self.leakage_coefficient / (opening + 2.0 * self.leakage_coefficient)
+
+    @classmethod
+    def from_catalogue(cls, nominal_flow: float, rated_pressure_drop: float, *,
+                       leakage_percent: float, dead_band: float, max_command: float,
+                       drop_convention: DropConvention = "total",
+                       flow_includes_leakage: bool = True) -> Valve:
+        """Valve coefficients from a catalogue's rated flow (SPEC Eq. 17).
+
+        The rating is read as the no-load flow at full command ``e_max`` with the rated valve
+        drop ``dp_v``; each metering edge sees ``dp_e = dp_v / 2`` (``"total"``) or
+        ``dp_e = dp_v`` (``"per_edge"``). With the paper's leakage reading
+        (``flow_includes_leakage=True``: the rated flow is the pump's supply flow, ``p`` % of
+        which leaks through the two closed edges)::
+
+            q_nom = [c_v (e_max - e0) + 2 c_l] sqrt(dp_e),  c_l = c_v (e_max - e0) p / (200 - 2 p)
+            =>  c_v = q_nom (1 - p/100) / ((e_max - e0) sqrt(dp_e))
+
+        With ``flow_includes_leakage=False`` the rated flow is the consumer flow
+        ``c_v (e_max - e0) sqrt(dp_e)`` and the leakage comes on top of it.
+
+        Example: a 4WRE 6 E08 (8 L/min at 10 bar, +/-10 V) with ``e0 = 0.5 V`` and 20 %
+        leakage gives c_v = 0.301 L/min/(V sqrt(bar)) ("total", leakage included), 0.377
+        ("total", not included), 0.213 ("per_edge", included) and 0.266 ("per_edge", not
+        included: the reading that reproduces the paper's 0.27).
+
+        Args:
+            nominal_flow: Rated flow q_nom [m^3/s] (8 L/min is ``8 * LPM``).
+            rated_pressure_drop: Valve pressure drop of the rating dp_v [Pa] (10 bar = 1e6 Pa).
+            leakage_percent: Leakage p [%] of the maximum supply flow, in [0, 100).
+            dead_band: e0 [V].
+            max_command: e_max [V], the command of the rating.
+            drop_convention: ``"total"`` or ``"per_edge"`` (see :data:`DropConvention`).
+            flow_includes_leakage: Whether the rated flow includes the leakage (the paper's
+                Eq. 17 reading) or not.
+
+        Raises:
+            HydraulicsError: a value out of range or an unknown convention.
+        """
+        _check("nominal_flow", nominal_flow, "m^3/s")
+        _check("dead_band", dead_band, "V", strict=False)
+        _check("max_command", max_command, "V")
+        if dead_band >= max_command:
+            raise HydraulicsError(f"dead_band {dead_band:g} V must be below max_command {max_command:g} V")
+        _check("leakage_percent", leakage_percent, "%", strict=False, high=99.999)
+        dp_edge = edge_pressure_drop(rated_pressure_drop, drop_convention)
+        share = (1.0 - leakage_percent / 100.0) if flow_includes_leakage else 1.0
+        c_v = nominal_flow * share / ((max_command - dead_band) * math.sqrt(dp_edge))
+        c_l = leakage_coefficient(c_v, max_command, dead_band, leakage_percent)
+        return cls(flow_coefficient=c_v, leakage_coefficient=c_l, dead_band=dead_band,
+                   max_command=max_command)
 
 
 @dataclass(frozen=True)

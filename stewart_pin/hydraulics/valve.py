@@ -1,0 +1,226 @@
+"""Valve flows of the four-port proportional valve (SPEC §5, paper Eq. 10).
+
+Sign conventions. A positive command ``e`` beyond the dead band ``e0`` opens the *extension*
+edges, supply -> bottom (P->B) and top -> return (T->R); a negative one opens the *retraction*
+edges, supply -> top (P->T) and bottom -> return (B->R). Every edge also leaks with ``c_l``.
+With ``s(dp) = sgn(dp) sqrt(|dp|)``, ``u+ = max(e - e0, 0)``, ``u- = max(-e - e0, 0)``,
+``a = c_v u+ + c_l`` (extension edges) and ``b = c_v u- + c_l`` (retraction edges), the
+edge flows, each positive in the direction of its arrow, are::
+
+    P->B = a s(p_p - p_b)      B->R = b s(p_b - p_r)
+    P->T = b s(p_p - p_t)      T->R = a s(p_t - p_r)
+
+so the bottom chamber's net inflow is ``q_b = P->B - B->R`` (``= A_b v`` in steady state), the
+top chamber's net outflow ``q_t = T->R - P->T`` (``= A_t v``), the pump supplies
+``q_s = P->B + P->T`` and the tank receives ``q_r = T->R + B->R``. All in SI:
+flows [m^3/s], pressures [Pa], command [V].
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from stewart_pin.hydraulics.parts import Supply, Valve
+
+__all__ = [
+    "signed_sqrt",
+    "edge_coefficients",
+    "ValveFlows",
+    "valve_flows",
+]
+
+FloatArray = npt.NDArray[np.float64]
+
+
+def signed_sqrt(pressure_drop: npt.ArrayLike) -> FloatArray:
+    """The orifice law's pressure term ``s(dp) = sgn(dp) sqrt(|dp|)`` [sqrt(Pa)].
+
+    Odd in ``dp``: a reversed pressure drop reverses the flow.
+    """
+    dp = np.asarray(pressure_drop, dtype=float)
+    return np.copysign(np.sqrt(np.abs(dp)), dp)
+
+
+def edge_coefficients(command: npt.ArrayLike, valve: Valve) -> tuple[FloatArray, FloatArray]:
+    """Metering coefficients of the two edge pairs at a command.
+
+    Args:
+        command: Valve command e [V], any shape; positive opens the extension edges.
+        valve: The valve.
+
+    Returns:
+        ``(a, b)`` [m^3/(s sqrt(Pa))]: ``a = c_v max(e - e0, 0) + c_l`` for P->B and T->R,
+        ``b = c_v max(-e - e0, 0) + c_l`` for P->T and B->R. Inside the dead band
+        (``|e| <= e0``) both equal the leakage coefficient ``c_l``.
+    """
+    e = np.asarray(command, dtype=float)
+    a = valve.flow_coefficient * np.maximum(e - valve.dead_band, 0.0) + valve.leakage_coefficient
+    b = valve.flow_coefficient * np.maximum(-e - valve.dead_band, 0.0) + valve.leakage_coefficient
+    return a, b
+
+
+@dataclass(frozen=True)
+class ValveFlows:
+    """The four edge flows of one valve state and their sums [m^3/s].
+
+    Each edge flow is positive in the direction of its arrow (for example
+    ``supply_to_bottom > 0`` when oil goes from the pump line into the bottom chamber) and
+    negative when the pressure drop over that edge is reversed.
+    """
+
+    supply_to_bottom: FloatArray
+    """P->B [m^3/s] (an extension edge)."""
+    supply_to_top: FloatArray
+    """P->T [m^3/s] (a retraction edge)."""
+    top_to_return: FloatArray
+    """T->R [m^3/s] (an extension edge)."""
+    bottom_to_return: FloatArray
+    """B->R [m^3/s] (a retraction edge)."""
+    command: FloatArray
+    """Command e [V] the flows were evaluated at (decides which edges count as leakage)."""
+    dead_band: float
+    """e0 [V] of the valve."""
+
+    @property
+    def bottom(self) -> FloatArray:
+        """Net inflow into the bottom (cap-end) chamber ``P->B - B->R`` [m^3/s] (``A_b v``)."""
+        return self.supply_to_bottom - self.bottom_to_return
+
+    @property
+    def top(self) -> FloatArray:
+        """Net outflow from the top (rod-end) chamber ``T->R - P->T`` [m^3/s] (``A_t v``)."""
+        return self.top_to_return - self.supply_to_top
+
+    @property
+    def supply(self) -> FloatArray:
+        """Flow drawn from the pump line ``P->B + P->T`` [m^3/s] (paper Eq. 10c)."""
+        return self.supply_to_bottom + self.supply_to_top
+
+    @property
+    def return_(self) -> FloatArray:
+        """Flow into the return (tank) line ``T->R + B->R`` [m^3/s]."""
+        return self.top_to_return + self.bottom_to_return
+
+    @property
+    def leakage(self) -> FloatArray:
+        """Internal leakage [m^3/s]: the flow through the two edges the command closes.
+
+        For ``e > e0`` those are P->T and B->R, for ``e < -e0`` P->B and T->R (paper Eq. 10d;
+        at no load with equal edge drops this is the ``2 c_l sqrt(dp)`` of Eq. 17). Inside the
+        dead band all four edges only leak and the value is half their sum, so at rest with
+        both chambers at mid pressure it is again ``2 c_l sqrt((p_p - p_r)/2)``.
+        """
+        e = self.command
+        closed_on_extension = self.supply_to_top + self.bottom_to_return
+        closed_on_retraction = self.supply_to_bottom + self.top_to_return
+        return np.where(
+            e > self.dead_band,
+            closed_on_extension,
+            np.where(e < -self.dead_band, closed_on_retraction,
+                     0.5 * (closed_on_extension + closed_on_retraction)),
+        )
+
+
+def valve_flows(command: npt.ArrayLike, p_bottom: npt.ArrayLike, p_top: npt.ArrayLike,
+                valve: Valve, supply: Supply) -> ValveFlows:
+    """Edge flows of the valve for given command and chamber pressures (SPEC §5).
+
+    Vectorised; the inputs broadcast against each other. Pressures outside
+    ``[p_r, p_p]`` are allowed: the orifice law then reverses the flow over that edge.
+
+    Args:
+        command: Valve command e [V]; positive opens supply -> bottom and top -> return.
+        p_bottom: Bottom (cap-end) chamber pressure p_b [Pa, gauge].
+        p_top: Top (rod-end) chamber pressure p_t [Pa, gauge].
+        valve: The valve.
+        supply: Supply and return pressures.
+
+    Returns:
+        The four edge flows and their sums (:class:`ValveFlows`).
+    """
+    e, p_b, p_t = np.broadcast_arrays(np.asarray(command, dtype=float),
+                                      np.asarray(p_bottom, dtype=float),
+                                      np.asarray(p_top, dtype=float))
+    a, b = edge_coefficients(e, valve)
+    p_p, p_r = supply.supply_pressure, supply.return_pressure
+    return ValveFlows(
+        supply_to_bottom=a * signed_sqrt(p_p - p_b),
+        supply_to_top=b * signed_sqrt(p_p - p_t),
+        top_to_return=a * signed_sqrt(p_t - p_r),
+        bottom_to_return=b * signed_sqrt(p_b - p_r),
+        command=np.array(e),
+        dead_band=valve.dead_band,
+    )
+
+
+# --- closed forms for the chamber pressures (used by the solve) ------------------------------
+
+
+def _beyond_rail(alpha: FloatArray, beta: FloatArray, flow: FloatArray, span: float) -> FloatArray:
+    """The ``w >= 0`` with ``alpha sqrt(span + w) + beta sqrt(w) = flow`` (``flow >= alpha sqrt(span)``).
+
+    From ``(alpha^2 - beta^2) z^2 + 2 flow beta z + alpha^2 span - flow^2 = 0`` with
+    ``z = sqrt(w)``, written without the cancelling difference ``alpha^2 - beta^2``::
+
+        z = (flow^2 - alpha^2 span) / (alpha sqrt(flow^2 - (alpha^2 - beta^2) span) + flow beta)
+    """
+    numerator = np.maximum(flow * flow - alpha * alpha * span, 0.0)
+    root = np.sqrt(np.maximum(flow * flow - (alpha * alpha - beta * beta) * span, 0.0))
+    denominator = alpha * root + flow * beta
+    z = numerator / np.where(denominator > 0.0, denominator, 1.0)
+    return z * z
+
+
+def orifice_pair_offsets(flow: FloatArray, a: FloatArray, b: FloatArray,
+                         span: float) -> tuple[FloatArray, FloatArray]:
+    """Solve ``a s(p_p - p) - b s(p - p_r) = flow`` for ``p`` in closed form.
+
+    This is the bottom chamber's flow equation (``flow = A_b v``); the top chamber's,
+    ``a s(p_t - p_r) - b s(p_p - p_t) = A_t v``, is the same equation for the mirrored pressure
+    ``p = p_p + p_r - p_t``. The left side falls strictly with ``p`` (when ``a + b > 0``), so
+    the root is unique. Inside the rails, with ``x = sqrt(p_p - p)``, ``y = sqrt(p - p_r)``, it
+    is the intersection of the line ``a x - b y = flow`` with the circle
+    ``x^2 + y^2 = span`` in the first quadrant (``R^2 = a^2 + b^2``,
+    ``H = sqrt(span R^2 - flow^2)``)::
+
+        x = (flow a + H b) / R^2,   y = (H a - flow b) / R^2
+
+    (evaluated with ``a, b, flow`` divided by ``R``).
+
+    Beyond the rails (``flow > a sqrt(span)``: ``p < p_r``; ``flow < -b sqrt(span)``:
+    ``p > p_p``) it is :func:`_beyond_rail`.
+
+    Args:
+        flow: Demanded flow [m^3/s].
+        a: Coefficient of the edge from the supply [m^3/(s sqrt(Pa))].
+        b: Coefficient of the edge to the return [m^3/(s sqrt(Pa))].
+        span: ``p_p - p_r`` [Pa].
+
+    Returns:
+        ``(p - p_r, p_p - p)`` [Pa], each computed directly so that the smaller one is
+        accurate; either may be negative (pressure beyond a rail).
+    """
+    # Scale by R = hypot(a, b) (the equation is homogeneous in a, b, flow), so that tiny
+    # leakage coefficients neither underflow nor lose precision.
+    r = np.hypot(a, b)
+    r_safe = np.where(r > 0.0, r, 1.0)
+    a, b, flow = a / r_safe, b / r_safe, flow / r_safe
+    root_span = np.sqrt(span)
+    h = np.sqrt(np.maximum(span - flow * flow, 0.0))
+    x = np.maximum(flow * a + h * b, 0.0)
+    y = np.maximum(h * a - flow * b, 0.0)
+    above = flow > a * root_span  # chamber pressure below the return pressure
+    below = flow < -b * root_span  # chamber pressure above the supply pressure
+    w_low = _beyond_rail(a, b, flow, span)
+    w_high = _beyond_rail(b, a, -flow, span)
+    lower = np.where(above, -w_low, np.where(below, span + w_high, y * y))
+    upper = np.where(above, span + w_low, np.where(below, -w_high, x * x))
+    return lower, upper
+
+
+def pressure_from_offsets(lower: FloatArray, upper: FloatArray, supply: Supply) -> FloatArray:
+    """``p`` from ``(p - p_r, p_p - p)``, taking whichever offset is the smaller [Pa]."""
+    return np.where(lower <= upper, supply.return_pressure + lower, supply.supply_pressure - upper)
