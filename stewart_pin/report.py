@@ -341,20 +341,17 @@ def _overall(results: dict[str, Any]) -> dict[str, Any]:
 
 
 def _power_pack(design: Design, evaluations: dict[str, Evaluation]) -> dict[str, Any]:
-    """Pump sizing from the largest pump flow over the motions (formulas in the hydraulics notes)."""
+    """Pump sizing over every motion together (formulas in :func:`size_power_pack`), edge units."""
     if not evaluations:
         return {}
-    q_peak = max(float(ev.q_pump.max()) for ev in evaluations.values())
-    try:
-        from stewart_pin.hydraulics.powerpack import size_power_pack
-    except ImportError:  # pragma: no cover - the hydraulics package ships it
-        size_power_pack = None
-    if size_power_pack is not None:
-        all_q = np.concatenate([ev.q_pump for ev in evaluations.values()])
-        sizing = size_power_pack(all_q, design.supply)
-        return sizing.as_dict() if hasattr(sizing, "as_dict") else dataclasses.asdict(sizing)
-    p = design.supply.supply_pressure
-    return {"peak_flow_lpm": q_peak / LPM, "pressure_bar": p / BAR, "hydraulic_power_kW": p * q_peak / 1e3}
+    from stewart_pin.hydraulics.powerpack import size_power_pack
+
+    flows = np.concatenate([ev.q_supply for ev in evaluations.values()])
+    sizing = size_power_pack(flows, design.supply)
+    worst = max(evaluations, key=lambda m: evaluations[m].q_pump.max())
+    rows = {f"{name} [{unit}]": value for name, value, unit in sizing.as_table()}
+    rows["peak flow occurs in"] = worst
+    return rows
 
 
 def _fmt(v, digits=2):
