@@ -100,15 +100,14 @@ class LegFrames:
     @classmethod
     def from_axes(cls, axes: np.ndarray) -> LegFrames:
         z = axes / np.linalg.norm(axes, axis=1)[:, None]
-        ez = np.array([0.0, 0.0, 1.0])
-        rot = np.empty((6, 3, 3))
-        for i in range(6):
-            x = np.cross(ez, z[i])
-            if np.linalg.norm(x) < 1e-9:
-                x = np.array([1.0, 0.0, 0.0]) - z[i, 0] * z[i]
-            x /= np.linalg.norm(x)
-            rot[i] = np.column_stack([x, np.cross(z[i], x), z[i]])
-        return cls(rot)
+        # x = e_z x z (horizontal), or e_x projected off z for a vertical leg
+        x = np.column_stack([-z[:, 1], z[:, 0], np.zeros(len(z))])
+        vertical = np.hypot(x[:, 0], x[:, 1]) < 1e-9
+        x[vertical] = np.array([1.0, 0.0, 0.0]) - z[vertical, :1] * z[vertical]
+        x /= np.linalg.norm(x, axis=1)[:, None]
+        y = np.column_stack([z[:, 1] * x[:, 2] - z[:, 2] * x[:, 1], z[:, 2] * x[:, 0] - z[:, 0] * x[:, 2],
+                             z[:, 0] * x[:, 1] - z[:, 1] * x[:, 0]])
+        return cls(np.stack([x, y, z], axis=2))
 
 
 class LegKinematics:

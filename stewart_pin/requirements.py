@@ -1,0 +1,424 @@
+"""Requirements files and parts catalogues for the design search (SPEC §8).
+
+A requirements file (TOML, edge units in the key names, see
+``stewart_pin/data/paper_requirements.toml``) states the payload, the demanded pose range and
+rates, the supply pressures to choose from, the joint-angle limits, the bounds of the geometry
+variables, the search settings and the catalogue of parts. Everything is converted to SI here;
+bad or inconsistent input raises :class:`~stewart_pin.errors.RequirementsError` naming the key,
+the value and the allowed range.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import tomllib
+
+from stewart_pin.design import DOF_NAMES, STEEL_DENSITY, JointLimits, MovingBody, Requirements, Solid
+from stewart_pin.errors import DesignError, RequirementsError
+from stewart_pin.hydraulics.parts import BAR, LPM, Cylinder, Valve
+
+__all__ = [
+    "CylinderOption",
+    "ValveOption",
+    "PumpOption",
+    "Catalogue",
+    "GeometryBounds",
+    "SearchSettings",
+    "DesignRequirements",
+    "load_catalogue",
+    "load_requirements",
+    "PAPER_REQUIREMENTS",
+]
+
+PAPER_REQUIREMENTS = "paper_requirements.toml"
+"""File name of the shipped requirements of the paper's case (in ``stewart_pin/data``)."""
+
+
+def _num(table: dict, key: str, where: str, *, low: float | None = None, high: float | None = None,
+         strict: bool = False, default: Any = None) -> float:
+    if key not in table:
+        if default is None:
+            raise RequirementsError(f"{where}: missing '{key}'")
+        return float(default)
+    value = table[key]
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise RequirementsError(f"{where}.{key} must be a finite number, got {value!r}")
+    value = float(value)
+    if low is not None and (value <= low if strict else value < low):
+        raise RequirementsError(f"{where}.{key} = {value:g} must be {'>' if strict else '>='} {low:g}")
+    if high is not None and value > high:
+        raise RequirementsError(f"{where}.{key} = {value:g} must be <= {high:g}")
+    return value
+
+
+def _pair(table: dict, key: str, where: str, *, low: float | None = None) -> tuple[float, float]:
+    if key not in table:
+        raise RequirementsError(f"{where}: missing '{key}' = [lowest, highest]")
+    value = table[key]
+    if (not isinstance(value, list) or len(value) != 2
+            or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value)):
+        raise RequirementsError(f"{where}.{key} must be [lowest, highest] (two finite numbers), got {value!r}")
+    lo, hi = float(value[0]), float(value[1])
+    if lo > hi:
+        raise RequirementsError(f"{where}.{key} = [{lo:g}, {hi:g}]: the lowest value is above the highest")
+    if low is not None and lo <= low:
+        raise RequirementsError(f"{where}.{key} = [{lo:g}, {hi:g}] must stay above {low:g}")
+    return lo, hi
+
+
+# -- catalogue ------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class CylinderOption:
+    """A cylinder series from the catalogue (SI)."""
+
+    name: str
+    bore: float
+    rod: float
+    stroke_step: float
+    max_stroke: float
+    dead_length: float
+    """Pin-to-pin closed length minus the stroke [m]."""
+    pressure_rating: float
+
+    def stroke_for(self, needed: float) -> float | None:
+        """The shortest available stroke covering ``needed`` [m], or None beyond the series."""
+        steps = max(1, math.ceil(needed / self.stroke_step - 1e-9))
+        stroke = steps * self.stroke_step
+        return stroke if stroke <= self.max_stroke + 1e-12 else None
+
+    def cylinder(self, stroke: float, closed_length: float, **kwargs) -> Cylinder:
+        return Cylinder(bore=self.bore, rod=self.rod, stroke=stroke, closed_length=closed_length,
+                        pressure_rating=self.pressure_rating, **kwargs)
+
+    @property
+    def bore_area(self) -> float:
+        return math.pi * self.bore**2 / 4
+
+    @property
+    def annulus_area(self) -> float:
+        return math.pi * (self.bore**2 - self.rod**2) / 4
+
+
+@dataclass(frozen=True)
+class ValveOption:
+    """A proportional valve from the catalogue (SI)."""
+
+    name: str
+    nominal_flow: float
+    rated_drop: float
+    drop_convention: str
+    dead_band: float
+    max_command: float
+    leakage_percent: float
+
+    def valve(self) -> Valve:
+        """The valve model's coefficients from the rating (SPEC Eq. 17)."""
+        return Valve.from_catalogue(self.nominal_flow, self.rated_drop, leakage_percent=self.leakage_percent,
+                                    dead_band=self.dead_band, max_command=self.max_command,
+                                    drop_convention=self.drop_convention)  # type: ignore[arg-type]
+
+
+@dataclass(frozen=True)
+class PumpOption:
+    """A power pack from the catalogue (SI)."""
+
+    name: str
+    flow: float
+    max_pressure: float
+
+
+@dataclass(frozen=True)
+class Catalogue:
+    """Parts to choose from, each list sorted from the smallest to the largest."""
+
+    cylinders: tuple[CylinderOption, ...]
+    valves: tuple[ValveOption, ...]
+    pumps: tuple[PumpOption, ...]
+    source: str = ""
+
+    def __post_init__(self) -> None:
+        for kind in ("cylinders", "valves", "pumps"):
+            if not getattr(self, kind):
+                raise RequirementsError(f"the catalogue lists no {kind}: the search needs at least one")
+
+
+def _catalogue_from(data: dict, where: str) -> Catalogue:
+    cylinders, valves, pumps = [], [], []
+    for i, c in enumerate(data.get("cylinder", [])):
+        w = f"{where} cylinder[{i}]"
+        bore = _num(c, "bore_mm", w, low=0, strict=True) * 1e-3
+        rod = _num(c, "rod_mm", w, low=0, strict=True) * 1e-3
+        if rod >= bore:
+            raise RequirementsError(f"{w}: rod {rod * 1e3:g} mm must be smaller than the bore {bore * 1e3:g} mm")
+        cylinders.append(CylinderOption(str(c.get("name", f"cylinder {i + 1}")), bore, rod,
+                                        _num(c, "stroke_step_mm", w, low=0, strict=True) * 1e-3,
+                                        _num(c, "max_stroke_mm", w, low=0, strict=True) * 1e-3,
+                                        _num(c, "dead_length_mm", w, low=0) * 1e-3,
+                                        _num(c, "pressure_rating_bar", w, low=0, strict=True) * BAR))
+    for i, v in enumerate(data.get("valve", [])):
+        w = f"{where} valve[{i}]"
+        conv = v.get("drop_convention", "total")
+        if conv not in ("total", "per_edge"):
+            raise RequirementsError(f"{w}.drop_convention must be 'total' or 'per_edge', got {conv!r}")
+        valves.append(ValveOption(str(v.get("name", f"valve {i + 1}")),
+                                  _num(v, "nominal_flow_lpm", w, low=0, strict=True) * LPM,
+                                  _num(v, "rated_drop_bar", w, low=0, strict=True) * BAR, conv,
+                                  _num(v, "dead_band_V", w, low=0), _num(v, "max_command_V", w, low=0, strict=True),
+                                  _num(v, "leakage_percent", w, low=0, high=99)))
+    for i, p in enumerate(data.get("pump", [])):
+        w = f"{where} pump[{i}]"
+        pumps.append(PumpOption(str(p.get("name", f"pump {i + 1}")), _num(p, "flow_lpm", w, low=0, strict=True) * LPM,
+                                _num(p, "max_pressure_bar", w, low=0, strict=True) * BAR))
+    cylinders.sort(key=lambda c: (c.bore, c.rod))
+    valves.sort(key=lambda v: v.nominal_flow)
+    pumps.sort(key=lambda p: p.flow)
+    return Catalogue(tuple(cylinders), tuple(valves), tuple(pumps), source=where)
+
+
+def load_catalogue(path: str | Path | None = None) -> Catalogue:
+    """Read a catalogue TOML file (the shipped ``catalogue.toml`` when ``path`` is None)."""
+    if path is None:
+        text = (resources.files("stewart_pin") / "data" / "catalogue.toml").read_text()
+        where = "catalogue.toml (shipped)"
+    else:
+        try:
+            text = Path(path).read_text()
+        except FileNotFoundError:
+            raise RequirementsError(f"catalogue file {path} does not exist") from None
+        where = str(path)
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise RequirementsError(f"{where} is not valid TOML: {exc}") from None
+    return _catalogue_from(data, where)
+
+
+# -- requirements ---------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class GeometryBounds:
+    """Bounds of the geometry variables (SI: m, rad), each ``(lowest, highest)``."""
+
+    base_radius: tuple[float, float]
+    platform_radius: tuple[float, float]
+    base_half_angle: tuple[float, float]
+    platform_half_angle: tuple[float, float]
+    neutral_height: tuple[float, float]
+
+    def as_rows(self) -> list[tuple[float, float]]:
+        return [self.base_radius, self.platform_radius, self.base_half_angle, self.platform_half_angle,
+                self.neutral_height]
+
+
+@dataclass(frozen=True)
+class SearchSettings:
+    """Search knobs (SI)."""
+
+    candidates: int = 4096
+    seed: int = 0
+    max_condition: float = 25.0
+    kept_for_dynamics: int = 48
+    verified: int = 4
+    command_margin: float = 0.10
+    pressure_margin: float = 2.0 * BAR
+    stroke_margin: float = 0.01
+    screen_sample_rate: float = 100.0
+
+
+@dataclass(frozen=True)
+class DesignRequirements:
+    """Everything the design search needs (SI)."""
+
+    name: str
+    requirements: Requirements
+    payload: Solid
+    disc_mass: float
+    frame_mass: float
+    disc_radius_margin: float
+    supply_pressures: tuple[float, ...]
+    return_pressure: float
+    joint_limits: JointLimits
+    stub_length: float
+    bounds: GeometryBounds
+    settings: SearchSettings
+    catalogue: Catalogue
+    source: str = field(default="")
+
+    def moving_body(self, platform_radius: float) -> MovingBody:
+        """Disc + frame + payload for a disc of stub-end radius ``platform_radius`` [m] (as
+        :func:`~stewart_pin.design.paper_moving_body`: disc mid-plane in the ``t_i`` plane,
+        frame a ring of radius ``r_t``, payload standing on the disc)."""
+        disc_radius = platform_radius + self.disc_radius_margin
+        thickness = self.disc_mass / (STEEL_DENSITY * math.pi * disc_radius**2) if self.disc_mass > 0 else 0.01
+        solids = [Solid.cylinder("disc", disc_radius, thickness, mass=self.disc_mass)]
+        if self.frame_mass > 0:
+            solids.append(Solid("hexagonal frame", "ring", self.frame_mass, (platform_radius,)))
+        p = self.payload
+        if p.shape == "cylinder":
+            height = p.dimensions[1]
+            solids.append(Solid("payload", "cylinder", p.mass, p.dimensions,
+                                (0.0, 0.0, thickness / 2 + height / 2)))
+        else:
+            solids.append(Solid("payload", "custom", p.mass, (), p.centre, p.inertia))
+        return MovingBody(tuple(solids))
+
+
+_RANGE_KEYS = ("surge_m", "sway_m", "heave_m", "roll_deg", "pitch_deg", "yaw_deg")
+
+
+def _rates(table: dict, where: str) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    def per_dof(kind: str, linear_key: str, angular_key: str) -> tuple[float, ...]:
+        if kind in table:
+            sub = table[kind]
+            if not isinstance(sub, dict):
+                raise RequirementsError(f"{where}.{kind} must be a table per DOF")
+            out = []
+            for j, dof in enumerate(DOF_NAMES):
+                key = dof if j < 3 else f"{dof}_deg"
+                value = _num(sub, key, f"{where}.{kind}", low=0)
+                out.append(value if j < 3 else math.radians(value))
+            return tuple(out)
+        lin = _num(table, linear_key, where, low=0)
+        ang = math.radians(_num(table, angular_key, where, low=0))
+        return (lin,) * 3 + (ang,) * 3
+
+    return (per_dof("velocity", "linear_velocity_mps", "angular_velocity_degps"),
+            per_dof("acceleration", "linear_acceleration_mps2", "angular_acceleration_degps2"))
+
+
+def _payload(table: dict, where: str) -> Solid:
+    shape = table.get("shape", "cylinder")
+    mass = _num(table, "mass_kg", where, low=0, strict=True)
+    if shape == "cylinder":
+        radius = _num(table, "radius_m", where, low=0, strict=True)
+        if "height_m" in table:
+            height = _num(table, "height_m", where, low=0, strict=True)
+        else:
+            density = _num(table, "density_kg_m3", where, low=0, strict=True)
+            height = mass / (density * math.pi * radius**2)
+        return Solid("payload", "cylinder", mass, (radius, height))
+    if shape == "custom":
+        try:
+            return Solid("payload", "custom", mass, (), tuple(table.get("com_m", (0.0, 0.0, 0.0))),
+                         tuple(tuple(r) for r in table["inertia_kgm2"]))
+        except KeyError:
+            raise RequirementsError(f"{where}: a custom payload needs inertia_kgm2 (3 x 3, about its mass centre)") \
+                from None
+        except DesignError as exc:
+            raise RequirementsError(f"{where}: {exc}") from None
+    raise RequirementsError(f"{where}.shape must be 'cylinder' or 'custom', got {shape!r}")
+
+
+def requirements_from_dict(data: dict, *, where: str = "requirements",
+                           base_dir: Path | None = None) -> DesignRequirements:
+    """Build :class:`DesignRequirements` from parsed TOML (see the module docstring)."""
+    for section in ("payload", "range", "rates", "supply", "geometry"):
+        if not isinstance(data.get(section), dict):
+            raise RequirementsError(f"{where}: missing the [{section}] table")
+    rng = data["range"]
+    lo, hi = [], []
+    for j, key in enumerate(_RANGE_KEYS):
+        a, b = _pair(rng, key, f"{where}.range")
+        if j >= 3:
+            a, b = math.radians(a), math.radians(b)
+        lo.append(a)
+        hi.append(b)
+    velocity, acceleration = _rates(data["rates"], f"{where}.rates")
+    try:
+        req = Requirements(tuple(lo), tuple(hi), velocity, acceleration)
+    except DesignError as exc:
+        raise RequirementsError(f"{where}: {exc}") from None
+    if all(lo[j] == hi[j] == 0.0 for j in range(6)):
+        raise RequirementsError(f"{where}.range: every DOF has a zero range; nothing to design for")
+    disc = data.get("disc", {})
+    sup = data["supply"]
+    pressures = sup.get("pressures_bar")
+    if not isinstance(pressures, list) or not pressures:
+        raise RequirementsError(f"{where}.supply.pressures_bar must be a non-empty list of pressures [bar]")
+    p_r = _num(sup, "return_bar", f"{where}.supply", low=0, default=0.0) * BAR
+    supply = []
+    for p in pressures:
+        if isinstance(p, bool) or not isinstance(p, (int, float)) or not math.isfinite(p) or p * BAR <= p_r:
+            raise RequirementsError(f"{where}.supply.pressures_bar: {p!r} bar must be a number above the return "
+                                    f"pressure {p_r / BAR:g} bar")
+        supply.append(float(p) * BAR)
+    joints = data.get("joints", {})
+    limits = JointLimits(math.radians(_num(joints, "universal_max_deg", f"{where}.joints", low=0, strict=True,
+                                           high=179, default=35.0)),
+                         math.radians(_num(joints, "spherical_max_deg", f"{where}.joints", low=0, strict=True,
+                                           high=179, default=35.0)))
+    geo = data["geometry"]
+    gw = f"{where}.geometry"
+    rb, rt = _pair(geo, "base_radius_m", gw, low=0.0), _pair(geo, "platform_radius_m", gw, low=0.0)
+    tsb, tst = _pair(geo, "base_half_angle_deg", gw, low=0.0), _pair(geo, "platform_half_angle_deg", gw, low=0.0)
+    for name, (a, b) in (("base_half_angle_deg", tsb), ("platform_half_angle_deg", tst)):
+        if b >= 60.0:
+            raise RequirementsError(f"{gw}.{name} = [{a:g}, {b:g}] must stay below 60 deg")
+    bounds = GeometryBounds(rb, rt, (math.radians(tsb[0]), math.radians(tsb[1])),
+                            (math.radians(tst[0]), math.radians(tst[1])), _pair(geo, "neutral_height_m", gw, low=0.0))
+    s = data.get("search", {})
+    sw = f"{where}.search"
+    settings = SearchSettings(
+        candidates=int(_num(s, "candidates", sw, low=1, default=4096)),
+        seed=int(_num(s, "seed", sw, low=0, default=0)),
+        max_condition=_num(s, "max_condition", sw, low=1, default=25.0),
+        kept_for_dynamics=int(_num(s, "kept_for_dynamics", sw, low=1, default=48)),
+        verified=int(_num(s, "verified", sw, low=1, default=4)),
+        command_margin=_num(s, "command_margin", sw, low=0, high=0.9, default=0.1),
+        pressure_margin=_num(s, "pressure_margin_bar", sw, low=0, default=2.0) * BAR,
+        stroke_margin=_num(s, "stroke_margin_mm", sw, low=0, default=10.0) * 1e-3,
+        screen_sample_rate=_num(s, "screen_sample_rate_Hz", sw, low=0, strict=True, default=100.0),
+    )
+    cat = data.get("catalogue", {})
+    if "file" in cat:
+        path = Path(cat["file"])
+        if not path.is_absolute() and base_dir is not None:
+            path = base_dir / path
+        catalogue = load_catalogue(path)
+    elif any(k in cat for k in ("cylinder", "valve", "pump")):
+        catalogue = _catalogue_from(cat, f"{where}.catalogue")
+    else:
+        catalogue = load_catalogue(None)
+    return DesignRequirements(
+        name=str(data.get("name", "requirements")),
+        requirements=req,
+        payload=_payload(data["payload"], f"{where}.payload"),
+        disc_mass=_num(disc, "mass_kg", f"{where}.disc", low=0, default=0.0),
+        frame_mass=_num(disc, "frame_mass_kg", f"{where}.disc", low=0, default=0.0),
+        disc_radius_margin=_num(disc, "radius_margin_m", f"{where}.disc", low=0, default=0.05),
+        supply_pressures=tuple(sorted(supply)),
+        return_pressure=p_r,
+        joint_limits=limits,
+        stub_length=_num(joints, "stub_length_m", f"{where}.joints", low=0, default=0.1),
+        bounds=bounds,
+        settings=settings,
+        catalogue=catalogue,
+        source=where,
+    )
+
+
+def load_requirements(path: str | Path | None = None) -> DesignRequirements:
+    """Read a requirements file (the shipped paper's requirements when ``path`` is None)."""
+    if path is None:
+        text = (resources.files("stewart_pin") / "data" / PAPER_REQUIREMENTS).read_text()
+        where, base = PAPER_REQUIREMENTS, None
+    else:
+        path = Path(path)
+        try:
+            text = path.read_text()
+        except FileNotFoundError:
+            raise RequirementsError(f"requirements file {path} does not exist") from None
+        where, base = str(path), path.parent
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise RequirementsError(f"{where} is not valid TOML: {exc}") from None
+    return requirements_from_dict(data, where=where, base_dir=base)
