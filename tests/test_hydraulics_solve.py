@@ -93,10 +93,16 @@ def _ref_solve(force: float, v: float, valve: Valve, supply: Supply, cyl: Cylind
 def _round_trip_errors(state, force, speed, cyl: Cylinder, valve: Valve, supply: Supply):
     """Relative residuals of the three equations at the returned (e, p_b, p_t).
 
-    Each residual is divided by the sum of the magnitudes of the terms of its equation.
+    Each residual is divided by the sum of the magnitudes of the terms of its equation; for the
+    flows that sum is floored at 1e-6 of the valve's full-scale flow
+    ``q_fs = c_v (e_max - e0) sqrt(p_p - p_r)``. Reason: the command is one float
+    ``e = e0 + u``, so an opening ``u`` is resolved to about one ulp of ``e0`` and the flows at
+    the returned command are exact to ~1e-16 q_fs in absolute terms; a 1e-9 *relative* match is
+    only meaningful for flows above ~1e-7 q_fs (speeds of nm/s and below are under it).
     """
     f = valve_flows(state.command, state.p_bottom, state.p_top, valve, supply)
-    tiny = 1e-300
+    tiny = 1e-6 * valve.flow_coefficient * (valve.max_command - valve.dead_band) * math.sqrt(
+        supply.supply_pressure - supply.return_pressure)
     r_b = np.abs(f.bottom - cyl.bore_area * speed) / (
         np.abs(f.supply_to_bottom) + np.abs(f.bottom_to_return) + np.abs(cyl.bore_area * speed) + tiny)
     r_t = np.abs(f.top - cyl.annulus_area * speed) / (
@@ -268,6 +274,8 @@ def test_round_trip_over_random_samples_in_all_four_quadrants() -> None:
 )
 def test_round_trip_property(force: float, speed: float, leak: float, dead_band: float,
                              p_r_bar: float) -> None:
+    """Any load and speed, leakage from none to 40 %, dead band, return pressure (see
+    :func:`_round_trip_errors` for the scale of the flow residuals)."""
     c_v = 0.27 * VALVE_COEFFICIENT_LPM_V_SQRTBAR
     valve = Valve(flow_coefficient=c_v, leakage_coefficient=leakage_coefficient(c_v, 10.0, dead_band, leak),
                   dead_band=dead_band, max_command=10.0)
@@ -380,6 +388,21 @@ def test_command_saturation_excess_from_the_closed_form() -> None:
     assert state.feasible.tolist() == [False, False, True]
     assert [f.leg for f in state.findings] == [0, 1]
     assert all(f.limit == LIMIT_COMMAND for f in state.findings)
+
+
+@pytest.mark.parametrize("offset", [0.0, 1e-10, 1e-6, 1.0])
+@pytest.mark.parametrize("pull", [True, False])
+def test_loads_at_the_edge_of_what_the_supply_can_hold(offset: float, pull: bool) -> None:
+    """At rest the chambers can at most give p_p A_b (push) and -p_p A_t (pull), approached
+    only as the opening grows without bound. At that limit and just inside it the sample is
+    infeasible (pressure or command), never an exception, and its numbers are finite."""
+    force = -P_S * A_T + offset if pull else P_S * A_B - offset
+    state = solve_chamber_pressures(force, 0.0, CYL, VALVE, SUPPLY)
+    assert np.isfinite(state.command) and np.isfinite(state.p_bottom) and np.isfinite(state.p_top)
+    assert not bool(state.feasible)
+    assert state.findings and state.findings[0].limit in (LIMIT_COMMAND, LIMIT_SUPPLY)
+    r_b, r_t, r_f = _round_trip_errors(state, force, 0.0, CYL, VALVE, SUPPLY)
+    assert r_f < 1e-9
 
 
 def test_findings_name_sample_and_leg() -> None:

@@ -287,7 +287,7 @@ def fit_valve_curve(command: npt.ArrayLike, flow: npt.ArrayLike, pressure_drop: 
     )
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class ValveCurve:
     """Flow-versus-command points of a valve at a constant valve pressure drop (SI)."""
 

@@ -30,23 +30,30 @@ Special states, handled explicitly:
   is ``(p_p + p_r)/2 (A_b - A_t)``.
 * **At rest.** With leakage the chamber pressures at ``v = 0`` always satisfy
   ``p_b + p_t = p_p + p_r`` (each chamber's two leaks balance), whatever the load.
-* **No leakage at rest** (``c_l = 0``, ``v = 0``): the closed valve passes no flow and the
-  pressures are not unique. The solve returns the limit of the leaky solution as
-  ``c_l -> 0``: the pressures that carry the load symmetric about the mid pressure,
-  ``p_b = (F + (p_p + p_r) A_t) / (A_b + A_t)``, ``p_t = p_p + p_r - p_b``, command 0 V, and
-  sets ``indeterminate``.
+* **No leakage at rest** (``c_l = 0``, ``v = 0``; a leakage coefficient below
+  ``1e-100 V * c_v`` counts as none, and a speed below 1e-200 m/s as rest): the closed valve
+  passes no flow and the pressures are not unique. The solve returns the limit of the leaky
+  solution as ``c_l -> 0``: the pressures that carry the load symmetric about the mid
+  pressure, ``p_b = (F + (p_p + p_r) A_t) / (A_b + A_t)``, ``p_t = p_p + p_r - p_b``,
+  command 0 V, and sets ``indeterminate``.
+
+Resolution. The command is one float ``e = e0 + u``, so an opening is resolved to about one
+ulp of ``e0``: the flows at the returned command match the demand to ~1e-16 of the valve's
+full-scale flow ``c_v (e_max - e0) sqrt(p_p - p_r)`` (relative 1e-9 above ~1e-7 of it).
 
 Infeasible samples are reported, never raised, and always carry finite numbers:
 
 * the command the demand needs may exceed ``e_max``: the exact state is returned with
   ``|e| > e_max`` ("command saturation", excess ``|e| - e_max`` [V]);
-* if no command keeps both pressures inside ``[p_r, p_p]``, the returned command is the end of
-  the admissible range nearest to the demand (the smallest opening that passes the flow, or
-  ``+-e_max`` where the range is unbounded), the chamber that limits is given the pressure that
-  carries the force, and the other chamber keeps the pressure from its flow equation. That
-  pressure lies beyond its rail by the reported excess ("pressure above supply" or
-  "pressure below return (cavitation)", [Pa]). The force balance holds; the limiting
-  chamber's flow equation does not (``exact`` is False).
+* if no command keeps both pressures inside ``[p_r, p_p]`` (the load is beyond what the
+  supply pressure can hold at that speed, or an overrunning load would cavitate the bottom
+  chamber), the returned command is the end of the admissible range nearest to the demand:
+  the opening at which the bottom chamber reaches its rail where that is finite, otherwise
+  ``+-e_max`` (or the smallest opening that passes the flow, if larger). The limiting chamber
+  is given the pressure that carries the force and the other keeps the pressure from its flow
+  equation, so the limiting pressure lies beyond its rail by the reported excess
+  ("pressure above supply" or "pressure below return (cavitation)", [Pa]). The force balance
+  holds; the limiting chamber's flow equation does not (``exact`` is False).
 """
 
 from __future__ import annotations
@@ -89,12 +96,15 @@ LIMIT_RETURN = "pressure below return (cavitation)"
 """Finding: a chamber pressure below the return pressure ``p_r`` would be needed."""
 
 _HALF_PI = 0.5 * math.pi
+_THETA_MIN = 1.0e-280  # smallest theta evaluated [rad]; p_b - p_r = span * 1e-560 is 0 anyway
 _FORCE_RTOL = 1.0e-13  # convergence target, relative to p_max (A_b + A_t)
 _CHECK_RTOL = 1.0e-9  # a solved force residual beyond this raises ConvergenceError
 _MAXITER = 200
+_NEGLIGIBLE_LEAKAGE_V = 1.0e-100  # c_l below this times c_v [V] is solved as no leakage
+_REST_SPEED = 1.0e-200  # [m/s]; slower pistons are solved as at rest (avoids subnormal flows)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class HydraulicMargins:
     """Distance of each leg-sample from each limit; negative means the limit is violated."""
 
@@ -148,7 +158,7 @@ class HydraulicFinding:
         return f"{where}: {self.limit} by {self.excess:.4g} V"
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class HydraulicState:
     """Solved hydraulic state per leg-sample; every array has the broadcast input shape.
 
@@ -352,7 +362,7 @@ def solve_chamber_pressures(force: npt.ArrayLike, speed: npt.ArrayLike, cylinder
     """
     f_in, v_in = _as_inputs(force, speed)
     shape = f_in.shape
-    v = v_in.ravel()
+    v = np.where(np.abs(v_in) < _REST_SPEED, 0.0, v_in).ravel()
     friction = cylinder.friction.force(v_in)
     target = (f_in + friction).ravel()
 
@@ -361,6 +371,8 @@ def solve_chamber_pressures(force: npt.ArrayLike, speed: npt.ArrayLike, cylinder
     span = p_p - p_r
     root_span = math.sqrt(span)
     c_v, c_l = valve.flow_coefficient, valve.leakage_coefficient
+    if c_l < _NEGLIGIBLE_LEAKAGE_V * c_v:
+        c_l = 0.0  # flows of such a leak are below the resolution of every other term
     cvu_max = c_v * (valve.max_command - valve.dead_band)
     ftol = _FORCE_RTOL * max(p_p, abs(p_r)) * (area_b + area_t)
 
@@ -419,11 +431,13 @@ def solve_chamber_pressures(force: npt.ArrayLike, speed: npt.ArrayLike, cylinder
 
         def state_at(theta: FloatArray, qb: FloatArray,
                      qt: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-            x = root_span * np.cos(theta)
+            # theta = 0 can be returned when the demand is within ftol of that end; keep it a
+            # hair inside so an unbounded opening stays a (huge) finite number.
+            theta = np.maximum(theta, _THETA_MIN)
+            x = root_span * np.cos(theta)  # > 0 even at theta = float(pi/2)
             y = root_span * np.sin(theta)
             numer = qb + c_l * (y - x)
             cvu = np.where(numer >= 0.0, numer / x, numer / y)
-            cvu = np.where(np.isfinite(cvu), cvu, 0.0)
             a, b = opening(cvu)
             p_b = np.where(theta < 0.25 * math.pi, p_r + y * y, p_p - x * x)
             return cvu, p_b, _top_pressure(qt, a, b, supply, span)
@@ -489,8 +503,8 @@ def solve_chamber_pressures(force: npt.ArrayLike, speed: npt.ArrayLike, cylinder
     )
     feasible = (margins.command >= 0.0) & (margins.supply >= 0.0) & (margins.cavitation >= 0.0)
     return HydraulicState(
-        force=f_in,
-        speed=v_in,
+        force=np.array(f_in),
+        speed=np.array(v_in),
         friction=np.asarray(friction, dtype=float),
         p_bottom=p_bottom,
         p_top=p_top,

@@ -18,6 +18,7 @@ flows [m^3/s], pressures [Pa], command [V].
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -62,7 +63,7 @@ def edge_coefficients(command: npt.ArrayLike, valve: Valve) -> tuple[FloatArray,
     return a, b
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class ValveFlows:
     """The four edge flows of one valve state and their sums [m^3/s].
 
@@ -162,15 +163,26 @@ def valve_flows(command: npt.ArrayLike, p_bottom: npt.ArrayLike, p_top: npt.Arra
 def _beyond_rail(alpha: FloatArray, beta: FloatArray, flow: FloatArray, span: float) -> FloatArray:
     """The ``w >= 0`` with ``alpha sqrt(span + w) + beta sqrt(w) = flow`` (``flow >= alpha sqrt(span)``).
 
-    From ``(alpha^2 - beta^2) z^2 + 2 flow beta z + alpha^2 span - flow^2 = 0`` with
-    ``z = sqrt(w)``, written without the cancelling difference ``alpha^2 - beta^2``::
+    ``alpha, beta, flow`` come scaled so that ``alpha^2 + beta^2 = 1``. In ``rho = flow / sqrt(span)``
+    and ``z = sqrt(w / span)`` the equation is ``alpha sqrt(1 + z^2) + beta z = rho``, a quadratic
+    whose root is written without the cancelling ``alpha^2 - beta^2``::
 
-        z = (flow^2 - alpha^2 span) / (alpha sqrt(flow^2 - (alpha^2 - beta^2) span) + flow beta)
+        z = (rho - alpha)(rho + alpha) / (alpha sqrt((rho - alpha)(rho + alpha) + beta^2) + rho beta)
+
+    and, for ``rho > 1`` (divided through by ``rho``, so that nothing overflows),
+    ``z = (rho - alpha^2/rho) / (alpha sqrt(1 - (alpha^2 - beta^2)/rho^2) + beta)``.
     """
-    numerator = np.maximum(flow * flow - alpha * alpha * span, 0.0)
-    root = np.sqrt(np.maximum(flow * flow - (alpha * alpha - beta * beta) * span, 0.0))
-    denominator = alpha * root + flow * beta
-    z = numerator / np.where(denominator > 0.0, denominator, 1.0)
+    root = math.sqrt(span)
+    rho = flow / root
+    big = rho > 1.0
+    rho_b = np.where(big, rho, 1.0)
+    z_big = (rho_b - alpha * alpha / rho_b) / (
+        alpha * np.sqrt(np.maximum(1.0 - (alpha * alpha - beta * beta) / (rho_b * rho_b), 0.0)) + beta)
+    rho_s = np.where(big, 1.0, rho)
+    d = np.maximum((rho_s - alpha) * (rho_s + alpha), 0.0)
+    den = alpha * np.sqrt(d + beta * beta) + rho_s * beta
+    z_small = np.where(den > 0.0, d / np.where(den > 0.0, den, 1.0), 0.0)
+    z = np.where(big, z_big, z_small) * root
     return z * z
 
 
@@ -205,6 +217,8 @@ def orifice_pair_offsets(flow: FloatArray, a: FloatArray, b: FloatArray,
     """
     # Scale by R = hypot(a, b) (the equation is homogeneous in a, b, flow), so that tiny
     # leakage coefficients neither underflow nor lose precision.
+    a, b, flow = np.broadcast_arrays(np.asarray(a, dtype=float), np.asarray(b, dtype=float),
+                                     np.asarray(flow, dtype=float))
     r = np.hypot(a, b)
     r_safe = np.where(r > 0.0, r, 1.0)
     a, b, flow = a / r_safe, b / r_safe, flow / r_safe
@@ -212,12 +226,16 @@ def orifice_pair_offsets(flow: FloatArray, a: FloatArray, b: FloatArray,
     h = np.sqrt(np.maximum(span - flow * flow, 0.0))
     x = np.maximum(flow * a + h * b, 0.0)
     y = np.maximum(h * a - flow * b, 0.0)
+    lower = y * y
+    upper = x * x
     above = flow > a * root_span  # chamber pressure below the return pressure
+    if above.any():
+        w = _beyond_rail(a[above], b[above], flow[above], span)
+        lower[above], upper[above] = -w, span + w
     below = flow < -b * root_span  # chamber pressure above the supply pressure
-    w_low = _beyond_rail(a, b, flow, span)
-    w_high = _beyond_rail(b, a, -flow, span)
-    lower = np.where(above, -w_low, np.where(below, span + w_high, y * y))
-    upper = np.where(above, span + w_low, np.where(below, -w_high, x * x))
+    if below.any():
+        w = _beyond_rail(b[below], a[below], -flow[below], span)
+        lower[below], upper[below] = span + w, -w
     return lower, upper
 
 
