@@ -4,7 +4,8 @@ Subcommands:
 
 - ``urdf``: write the expanded URDF of a design (the paper's platform by default);
 - ``range``: check a design against its demanded pose range (stroke, joint angles, conditioning);
-- ``report``: evaluate the paper's case (or a design file) end to end and write the report.
+- ``report``: evaluate the paper's case (or a design file) end to end and write the report;
+- ``design``: search geometry and catalogue parts for a design that meets a requirements file.
 
 Every subcommand takes ``--design FILE`` (a TOML design file; the paper's platform when omitted).
 Errors in the input are printed as one clear line and the command exits with status 2.
@@ -62,6 +63,18 @@ def _cmd_report(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_design(args: argparse.Namespace) -> int:
+    from stewart_pin.requirements import load_requirements
+    from stewart_pin.search import search, write_search
+
+    reqs = load_requirements(args.requirements)
+    result = search(reqs, jobs=args.jobs, scheduler=args.scheduler, progress=not args.quiet)
+    paths = write_search(result, args.out)
+    print(result.summary())
+    print(f"wrote {', '.join(str(p) for p in paths)}")
+    return 0 if result.design is not None else 1
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="stewart-pin", description="Design electro-hydraulic Stewart platforms.")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -87,6 +100,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--sample-rate", type=float, default=1000.0, help="samples per second [Hz] (default 1000)")
     p.add_argument("--quiet", action="store_true", help="no progress display")
     p.set_defaults(func=_cmd_report)
+
+    p = sub.add_parser("design", help="search geometry and catalogue parts for a design that meets requirements")
+    p.add_argument("requirements", type=Path, nargs="?", default=None,
+                   help="requirements file (TOML); the paper's requirements when omitted")
+    p.add_argument("--out", type=Path, default=Path("search"), help="output folder (default: search)")
+    p.add_argument("--jobs", type=int, default=1, help="local worker processes (default 1)")
+    p.add_argument("--scheduler", default=None, help="Dask scheduler address (optional extra 'dask')")
+    p.add_argument("--quiet", action="store_true", help="no progress display")
+    p.set_defaults(func=_cmd_design)
     return parser
 
 

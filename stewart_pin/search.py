@@ -645,3 +645,49 @@ def result_to_dict(result: SearchResult) -> dict[str, Any]:
                      for v in result.verified],
         "timings_s": result.timings,
     }
+
+
+def write_search(result: SearchResult, out) -> list:
+    """Write the search's results to folder ``out``; returns the paths written.
+
+    ``design.toml`` (the chosen design: ``load_design`` reads it and ``stewart-pin report
+    --design`` evaluates it), ``search.md`` (parts list, margins, stage counts, rejections),
+    ``search.json`` (the same, machine-readable) and ``alternatives.csv`` (the ranked alternatives).
+    """
+    import csv
+    import json
+    from pathlib import Path
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = []
+    if result.design is not None:
+        paths.append(result.design.save(out / "design.toml"))
+    data = result_to_dict(result)
+    (out / "search.json").write_text(json.dumps(data, indent=2))
+    paths.append(out / "search.json")
+    lines = [f"# Design search: {result.requirements.name}", "", "```", result.summary(), "```", ""]
+    if result.choice is not None:
+        lines += ["## Parts list", "", "| part | choice |", "|---|---|"]
+        lines += [f"| {part} | {text} |" for part, text in result.parts_list()]
+        lines += ["", "## Margins left (full pipeline, every basic motion and the combined motion)", "",
+                  "| constraint | margin |", "|---|---:|"]
+        for name, (value, unit) in result.margins.items():
+            scale, u = {"m": (1e3, "mm"), "rad": (180 / math.pi, "deg"), "Pa": (1 / BAR, "bar")}.get(unit, (1, unit))
+            lines.append(f"| {name} | {value * scale:.3g} {u} |")
+    lines += ["", "## What limits the design", "", "Kinematic screen (candidates failing each constraint; a candidate "
+              "can fail several):", ""]
+    lines += [f"- {k}: {v}" for k, v in result.screen_rejections.items()]
+    if result.dynamics_rejections:
+        lines += ["", "Dynamics stage (geometries without a working parts choice, by reason):", ""]
+        lines += [f"- {k}: {v}" for k, v in result.dynamics_rejections.items()]
+    (out / "search.md").write_text("\n".join(lines) + "\n")
+    paths.append(out / "search.md")
+    rows = data["alternatives"]
+    if rows:
+        with open(out / "alternatives.csv", "w", newline="") as fh:
+            writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
+            writer.writeheader()
+            writer.writerows(rows)
+        paths.append(out / "alternatives.csv")
+    return paths
