@@ -31,6 +31,7 @@ LIMITS = (
     "pressure above supply",
     "pressure below return (cavitation)",
     "near-singular configuration",
+    "supply pressure above the cylinder's rating",
 )
 """Every limit an evaluation checks, in report order."""
 
@@ -269,4 +270,7 @@ def evaluate(platform, trajectory: Trajectory, *, max_condition: float = 1.0e3) 
     findings += _findings_from_margin(LIMITS[5], hyd.margins.supply, time, "Pa")
     findings += _findings_from_margin(LIMITS[6], hyd.margins.cavitation, time, "Pa")
     findings += _findings_from_margin(LIMITS[7], max_condition - dyn.statics_condition, time, "-")
+    over_rating = design.supply.supply_pressure - cyl.pressure_rating
+    if over_rating > 0:
+        findings.append(Finding(LIMITS[8], 0, len(time), float(time[0]), float(time[0]), float(over_rating), "Pa"))
     return Evaluation(design, trajectory, dyn, hyd, base_angles, plat_angles, max_condition, findings)

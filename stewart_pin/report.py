@@ -190,7 +190,7 @@ def _valve_fit(design: Design) -> dict[str, Any]:
     from stewart_pin.hydraulics.calibration import fit_all_readings, load_valve_curve
 
     curve = load_valve_curve()
-    leak = _leakage_percent(design)
+    leak = design.valve.leakage_percent
     fits = fit_all_readings(curve, leakage_percent=leak, dead_band=design.valve.dead_band)
     rows = [{"reading": f.reading, "c_v_lpm_per_V_sqrtbar": f.flow_coefficient_lpm,
              "c_v_SI": f.flow_coefficient, "rms_residual_lpm": f.rms_residual_lpm,
@@ -200,13 +200,6 @@ def _valve_fit(design: Design) -> dict[str, Any]:
             "source": curve.source.splitlines()[0] if curve.source else "", "leakage_percent": leak,
             "dead_band_V": design.valve.dead_band, "fits": rows, "paper_c_v": PAPER_CV,
             "c_v_used_lpm_per_V_sqrtbar": design.valve.flow_coefficient / VALVE_COEFFICIENT_LPM_V_SQRTBAR}
-
-
-def _leakage_percent(design: Design) -> float:
-    v = design.valve
-    ratio = v.leakage_coefficient / (v.flow_coefficient * (v.max_command - v.dead_band))
-    # invert c_l = c_v (e_max - e0) p / (200 - 2 p)
-    return 200.0 * ratio / (1.0 + 2.0 * ratio)
 
 
 def _no_leak(design: Design) -> Design:

@@ -108,3 +108,16 @@ def test_cli_urdf_and_range(tmp_path, capsys):
 
 def test_motion_names():
     assert MOTIONS[-1] == "combined" and len(MOTIONS) == 7
+
+
+def test_supply_above_the_cylinder_rating_is_a_finding(paper):
+    import dataclasses
+
+    from stewart_pin.hydraulics.parts import Supply
+
+    design = dataclasses.replace(paper, supply=Supply(supply_pressure=200 * BAR),
+                                 cylinder=dataclasses.replace(paper.cylinder, pressure_rating=160 * BAR))
+    ev = evaluate(design, motion(design, "yaw", sample_rate=50.0))
+    rating = [f for f in ev.findings if "rating" in f.limit]
+    assert len(rating) == 1 and rating[0].worst_excess == pytest.approx(40 * BAR)
+    assert "40 bar" in str(rating[0])
