@@ -15,19 +15,16 @@ import argparse
 import math
 
 import stewart_pin as sp
-from stewart_pin.design import DOF_NAMES
 from stewart_pin.evaluate import evaluate
 from stewart_pin.hydraulics.parts import BAR, LPM
 from stewart_pin.requirements import load_requirements
 from stewart_pin.search import search
-from stewart_pin.trajectory import basic_motion, combined_motion
+from stewart_pin.trajectory import demanded_motions
 
 
 def assess(design: sp.Design) -> dict:
     platform = sp.StewartPlatform(design)
-    req = design.requirements
-    motions = [basic_motion(req, dof, direction=d) for dof in DOF_NAMES for d in (+1, -1)]
-    motions.append(combined_motion(req, list(DOF_NAMES)))
+    motions = demanded_motions(design.requirements)
     peak_q, findings, margins = 0.0, [], {}
     for traj in motions:
         ev = evaluate(platform, traj)

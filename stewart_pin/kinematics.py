@@ -35,6 +35,8 @@ __all__ = [
     "LegRates",
     "LegFrames",
     "Kinematics",
+    "pose_features",
+    "leg_feature_map",
 ]
 
 
@@ -83,6 +85,39 @@ def euler_from_rotation(r: np.ndarray) -> np.ndarray:
     ], axis=-1)
 
 
+
+
+def pose_features(flat_poses: np.ndarray) -> np.ndarray:
+    """``(13, n)`` features of poses ``(n, 6)``: ``R`` row-major (9), the position (3), and 1.
+
+    The leg vectors of every geometry are a linear map of these (:func:`leg_feature_map`), so a
+    batch of poses costs one matrix product per geometry.
+    """
+    n = flat_poses.shape[0]
+    ang = np.ascontiguousarray(flat_poses[:, 3:].T)
+    (cx, cy, cz), (sx, sy, sz) = np.cos(ang), np.sin(ang)
+    x = np.empty((13, n))
+    sxsy, cxsy = sx * sy, cx * sy
+    x[0], x[1], x[2] = cy * cz, -cy * sz, sy
+    x[3], x[4], x[5] = cx * sz + sxsy * cz, cx * cz - sxsy * sz, -sx * cy
+    x[6], x[7], x[8] = sx * sz - cxsy * cz, sx * cz + cxsy * sz, cx * cy
+    x[9:12] = flat_poses[:, :3].T
+    x[12] = 1.0
+    return x
+
+
+def leg_feature_map(centres: JointCentres) -> np.ndarray:
+    """``(18, 13)`` map from :func:`pose_features` to the leg vectors ``T_i - B_i`` (world frame).
+
+    ``T_i - B_i = p0 + position + R r_Ti - B_i``; rows are ordered (x of legs 1-6, y, z).
+    """
+    m = np.zeros((18, 13))
+    for j in range(3):
+        rows = slice(6 * j, 6 * j + 6)
+        m[rows, 3 * j:3 * j + 3] = centres.platform
+        m[rows, 9 + j] = 1.0
+        m[rows, 12] = centres.neutral_position[j] - centres.base[:, j]
+    return m
 
 
 @dataclass(frozen=True)
@@ -229,15 +264,7 @@ class Kinematics:
     def __init__(self, centres: JointCentres):
         self.centres = centres
         self.frames = LegFrames.from_axes(centres.neutral_legs)
-        # (18, 13) map from (R row-major, platform position, 1) to the leg vector components
-        # T_i - B_i = p0 + position + R r_Ti - B_i, rows ordered (x legs 1-6, y legs, z legs)
-        m = np.zeros((18, 13))
-        for j in range(3):
-            rows = slice(6 * j, 6 * j + 6)
-            m[rows, 3 * j:3 * j + 3] = centres.platform
-            m[rows, 9 + j] = 1.0
-            m[rows, 12] = centres.neutral_position[j] - centres.base[:, j]
-        self._features_to_legs = m
+        self._features_to_legs = leg_feature_map(centres)
 
     # -- positions ---------------------------------------------------------------------------
 
@@ -251,15 +278,7 @@ class Kinematics:
         poses = as_samples("poses", poses, "m, rad")
         flat = poses.reshape(-1, 6)
         n = flat.shape[0]
-        ang = np.ascontiguousarray(flat[:, 3:].T)
-        (cx, cy, cz), (sx, sy, sz) = np.cos(ang), np.sin(ang)
-        x = np.empty((13, n))
-        sxsy, cxsy = sx * sy, cx * sy
-        x[0], x[1], x[2] = cy * cz, -cy * sz, sy
-        x[3], x[4], x[5] = cx * sz + sxsy * cz, cx * cz - sxsy * sz, -sx * cy
-        x[6], x[7], x[8] = sx * sz - cxsy * cz, sx * cz + cxsy * sz, cx * cy
-        x[9:12] = flat[:, :3].T
-        x[12] = 1.0
+        x = pose_features(flat)
         d = (self._features_to_legs @ x).reshape(3, 6, n)
         lengths = np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
         if n and lengths.min() < 1e-9:

@@ -33,17 +33,18 @@ from typing import Any
 import numpy as np
 from scipy.stats import qmc
 
-from stewart_pin.design import DOF_NAMES, Design, HexagonGeometry, LegBodies
+from stewart_pin.design import Design, HexagonGeometry, LegBodies
 from stewart_pin.errors import RequirementsError
 from stewart_pin.geometry import hexagon_joint_centres
 from stewart_pin.hydraulics.parts import BAR, LPM, StribeckFriction, Supply
 from stewart_pin.hydraulics.solve import solve_chamber_pressures
-from stewart_pin.kinematics import Kinematics
+from stewart_pin.kinematics import Kinematics, leg_feature_map, pose_features
 from stewart_pin.requirements import CylinderOption, DesignRequirements, PumpOption, ValveOption
-from stewart_pin.trajectory import basic_motion, combined_motion
+from stewart_pin.trajectory import demanded_motions
 from stewart_pin.workspace import sample_pose_range
 
-__all__ = ["SCREEN_CHECKS", "KinematicScreen", "PartsChoice", "SearchResult", "screen_kinematics", "search"]
+__all__ = ["SCREEN_CHECKS", "KinematicScreen", "PartsChoice", "SearchResult", "screen_kinematics", "search",
+           "write_search", "build_design", "newton_euler_forces"]
 
 SCREEN_CHECKS = (
     "stroke beyond the catalogue's longest",
@@ -76,19 +77,6 @@ def _geometry(reqs: DesignRequirements, c: Sequence[float]) -> HexagonGeometry:
 def _centres(reqs: DesignRequirements, c: Sequence[float]):
     g = _geometry(reqs, c)
     return hexagon_joint_centres(g, reqs.moving_body(g.platform_radius))
-
-
-def _pose_features(poses: np.ndarray) -> np.ndarray:
-    """``(13, P)``: rotation (row-major), position, 1 — the features the kinematics maps to legs."""
-    n = poses.shape[0]
-    (cx, cy, cz), (sx, sy, sz) = np.cos(poses[:, 3:].T), np.sin(poses[:, 3:].T)
-    x = np.empty((13, n))
-    x[0], x[1], x[2] = cy * cz, -cy * sz, sy
-    x[3], x[4], x[5] = cx * sz + sx * sy * cz, cx * cz - sx * sy * sz, -sx * cy
-    x[6], x[7], x[8] = sx * sz - cx * sy * cz, sx * cz + cx * sy * sz, cx * cy
-    x[9:12] = poses[:, :3].T
-    x[12] = 1.0
-    return x
 
 
 @dataclass(frozen=True, eq=False)
@@ -127,8 +115,8 @@ def _screen_chunk(args) -> dict[str, np.ndarray]:
     of element-wise operations.
     """
     reqs, cands, poses, corner_poses = args
-    feats = _pose_features(poses)
-    corner_feats = _pose_features(corner_poses)
+    feats = pose_features(poses)
+    corner_feats = pose_features(corner_poses)
     k = len(cands)
     maps = np.zeros((k, 18, 13))
     stub_maps = np.zeros((k, 18, 9))
@@ -137,12 +125,9 @@ def _screen_chunk(args) -> dict[str, np.ndarray]:
     for n, c in enumerate(cands):
         jc = _centres(reqs, c)
         platform_points[n] = jc.platform
+        maps[n] = leg_feature_map(jc)
         for j in range(3):
-            rows = slice(6 * j, 6 * j + 6)
-            maps[n, rows, 3 * j:3 * j + 3] = jc.platform
-            maps[n, rows, 9 + j] = 1.0
-            maps[n, rows, 12] = jc.neutral_position[j] - jc.base[:, j]
-            stub_maps[n, rows, 3 * j:3 * j + 3] = -jc.platform_stub_axes  # T -> t direction, world
+            stub_maps[n, 6 * j:6 * j + 6, 3 * j:3 * j + 3] = -jc.platform_stub_axes  # T -> t direction, world
         base_axes[n] = jc.base_stub_axes.T[:, :, None]
     legs = (maps @ feats).reshape(k, 3, 6, -1)
     lengths = np.sqrt(legs[:, 0] ** 2 + legs[:, 1] ** 2 + legs[:, 2] ** 2)
@@ -252,23 +237,6 @@ class CandidateOutcome:
     index: int
     choice: PartsChoice | None
     reasons: tuple[str, ...] = ()
-
-
-def _screen_motions(reqs: DesignRequirements) -> list:
-    rate = reqs.settings.screen_sample_rate
-    req = reqs.requirements
-    motions = []
-    for j, dof in enumerate(DOF_NAMES):
-        if req.velocity_max[j] <= 0:
-            continue
-        for direction in (+1, -1):
-            extreme = req.pose_max[j] if direction > 0 else req.pose_min[j]
-            if extreme != 0.0:
-                motions.append(basic_motion(req, dof, sample_rate=rate, direction=direction))
-    moving = [d for j, d in enumerate(DOF_NAMES) if req.velocity_max[j] > 0 and req.pose_max[j] > 0]
-    if len(moving) > 1:
-        motions.append(combined_motion(req, moving, sample_rate=rate, name="combined"))
-    return motions
 
 
 def newton_euler_forces(kin: Kinematics, mass: float, com: np.ndarray, inertia: np.ndarray, poses: np.ndarray,
@@ -474,20 +442,10 @@ def _verify(args) -> Verified:
 
     design = build_design(reqs, choice)
     platform = StewartPlatform(design)
-    req = reqs.requirements
     s = reqs.settings
     margins: dict[str, tuple[float, str]] = {}
     findings: list[str] = []
-    motions = []
-    for j, dof in enumerate(DOF_NAMES):
-        for direction in (+1, -1):
-            extreme = req.pose_max[j] if direction > 0 else req.pose_min[j]
-            if extreme != 0.0 and req.velocity_max[j] > 0:
-                motions.append(basic_motion(req, dof, direction=direction))
-    moving = [d for j, d in enumerate(DOF_NAMES) if req.velocity_max[j] > 0 and req.pose_max[j] > 0]
-    if len(moving) > 1:
-        motions.append(combined_motion(req, moving, name="combined"))
-    for traj in motions:
+    for traj in demanded_motions(reqs.requirements):
         ev = evaluate(platform, traj)
         findings += [f"{traj.name}: {f}" for f in ev.findings]
         for name, (value, unit) in ev.margins.items():
@@ -556,7 +514,7 @@ def search(reqs: DesignRequirements, *, jobs: int = 1, scheduler: str | None = N
             raise RequirementsError(_no_survivor_message(reqs, screen))
         bar(1, f"{survivors.size} kinematic survivors")
         t0 = _time.perf_counter()
-        motions = _screen_motions(reqs)
+        motions = demanded_motions(reqs.requirements, sample_rate=reqs.settings.screen_sample_rate)
         order = survivors[np.argsort(_kinematic_score(reqs, screen, survivors))]
         kept = order[: reqs.settings.kept_for_dynamics]
         counts["taken to dynamics"] = int(kept.size)

@@ -70,6 +70,7 @@ __all__ = [
     "basic_motion",
     "combined_motion",
     "paper_motions",
+    "demanded_motions",
     "sinusoid",
     "from_samples",
 ]
@@ -970,3 +971,25 @@ def from_samples(
         raise InputError(f"method must be 'spline' or 'gradient', got {method!r}")
     vel, acc = _pose_derivatives(q, qd, qdd)
     return Trajectory(t, q, vel, acc, name=name)
+
+
+def demanded_motions(req: Requirements | Design, *, sample_rate: float = 1000.0) -> list[Trajectory]:
+    """Every basic motion the requirements demand, both ways, and the combined motion of all DOF.
+
+    A basic motion goes from neutral to one extreme of a DOF's range and back (SPEC §6); DOFs with
+    a zero rate or a zero side of the range are left out; the combined motion moves every DOF
+    that has a positive side at once (phase-synchronised).
+    """
+    req = _requirements(req)
+    motions = []
+    for j, dof in enumerate(DOF_NAMES):
+        if req.velocity_max[j] <= 0:
+            continue
+        for direction in (+1, -1):
+            extreme = req.pose_max[j] if direction > 0 else req.pose_min[j]
+            if extreme != 0.0:
+                motions.append(basic_motion(req, dof, sample_rate=sample_rate, direction=direction))
+    moving = [d for j, d in enumerate(DOF_NAMES) if req.velocity_max[j] > 0 and req.pose_max[j] > 0]
+    if len(moving) > 1:
+        motions.append(combined_motion(req, moving, sample_rate=sample_rate, name="combined"))
+    return motions
