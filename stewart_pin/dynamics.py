@@ -291,8 +291,12 @@ def _solve_actuation(platform, tau: np.ndarray, jf: np.ndarray, jl: np.ndarray):
     try:
         inv = np.linalg.inv(scaled)
     except np.linalg.LinAlgError:
-        raise UnreachablePoseError("a sample is at a singular configuration: the legs cannot "
-                                   "balance a platform wrench there") from None
+        sv = np.linalg.svd(scaled, compute_uv=False)
+        sample = int(np.argmin(sv[:, -1] / sv[:, 0]))
+        raise UnreachablePoseError(
+            f"sample {sample} (flattened batch index) is at a singular configuration: the legs cannot "
+            f"balance every platform wrench there (statics matrix singular values "
+            f"{sv[sample, 0]:.3g} .. {sv[sample, -1]:.3g})") from None
     rhs[:, 3:] /= platform.kinematics.characteristic_length()
     mu = (inv @ rhs[..., None])[..., 0]
     lam = lam_p + mu[..., None] * null

@@ -231,3 +231,14 @@ def test_near_singular_configuration_is_flagged(paper):
     r = near.inverse_dynamics(np.zeros(6), np.zeros(6), np.zeros(6))
     assert r.statics_condition > 1e5
     assert regular.inverse_dynamics(np.zeros(6), np.zeros(6), np.zeros(6)).statics_condition < 1e3
+
+
+def test_exactly_singular_configuration_names_the_sample():
+    """Six vertical, parallel legs cannot resist a horizontal force at all."""
+    angles = np.radians([0, 60, 120, 180, 240, 300])
+    ring = np.column_stack([0.5 * np.cos(angles), 0.5 * np.sin(angles), np.zeros(6)])
+    flat = StewartPlatform(sp.Design.from_joint_centres(ring, ring, mass=100.0, neutral_position=(0, 0, 1.0)))
+    poses = np.zeros((3, 6))
+    poses[0, 3] = 0.2  # a tilted sample is regular, the neutral ones are singular
+    with pytest.raises(UnreachablePoseError, match=r"sample [12] .*singular"):
+        flat.inverse_dynamics(poses, np.zeros((3, 6)), np.zeros((3, 6)))
