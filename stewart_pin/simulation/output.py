@@ -1,0 +1,413 @@
+"""Figures, summaries and the command-line entry of the forward simulation.
+
+- :func:`simulation_figure`: one PNG per motion — commanded vs simulated platform motion, leg
+  length errors, chamber pressures (simulated vs the inverse model's), commands (feedforward vs
+  total), pump flow and the energy drawn; units on every axis.
+- :func:`simulation_summary` / :func:`simulation_markdown`: per motion, the peak tracking error
+  per DOF, peak pressures, time in command saturation, energy drawn from the pump, status.
+- :func:`write_simulation`: simulate the named motions of a design and write the figures,
+  ``simulation.md`` and ``simulation.json`` to a folder (returns the summary);
+  :func:`simulation_section`: the summary as markdown lines for a report.
+- :func:`add_simulate_arguments`, :func:`simulate_command`, :func:`run_simulate`: the
+  ``simulate`` subcommand's arguments and its implementation.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import math
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, TextIO
+
+import numpy as np
+
+from stewart_pin.design import DOF_NAMES, Design
+from stewart_pin.errors import InputError
+from stewart_pin.hydraulics.parts import BAR, LPM
+from stewart_pin.simulation.core import SimulationResult, platform_modes, simulate
+from stewart_pin.simulation.parameters import (
+    METHODS,
+    ControllerGains,
+    IntegratorOptions,
+    PlantParameters,
+    hydraulic_natural_frequency,
+    mass_per_leg,
+    tuned_gains,
+)
+from stewart_pin.trajectory import Trajectory
+
+if TYPE_CHECKING:
+    from stewart_pin.model import StewartPlatform
+
+__all__ = [
+    "SIMULATION_MOTIONS",
+    "simulation_figure",
+    "simulation_summary",
+    "simulation_markdown",
+    "simulation_section",
+    "write_simulation",
+    "add_simulate_arguments",
+    "simulate_command",
+    "run_simulate",
+]
+
+SIMULATION_MOTIONS = (*DOF_NAMES, "combined")
+"""Motions :func:`write_simulation` knows: the six basic motions and all six DOF combined."""
+
+_COLOURS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b")
+
+
+def simulation_figure(result: SimulationResult, path: str | Path, *, dpi: int = 90) -> Path:
+    """Write the figure of one simulated motion (PNG) and return its path.
+
+    Panels: platform translation and rotation (commanded dashed, simulated solid) [mm, deg],
+    leg-length tracking errors [mm], pump flow (simulated vs inverse model) [L/min], bottom and
+    top chamber pressures (simulated solid, inverse model dashed) [bar], valve commands (total
+    solid, feedforward dashed, saturation dotted) [V], and the energy drawn from the pump with
+    its main sinks [kJ]. A failure is marked by a red vertical line and stated in the title.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    path = Path(path)
+    r = result
+    t = r.time
+    ref = r.reference_poses
+    fig, axes = plt.subplots(4, 2, figsize=(12, 12), sharex=True)
+    ax = axes[0, 0]
+    for j, label in enumerate(("x", "y", "z")):
+        ax.plot(t, r.poses[:, j] * 1e3, color=_COLOURS[j], lw=1.3, label=f"{label} simulated")
+        ax.plot(t, ref[:, j] * 1e3, color=_COLOURS[j], lw=1.0, ls="--", label=f"{label} commanded")
+    ax.set_ylabel("platform position [mm]")
+    ax.legend(fontsize=7, ncol=2, loc="best")
+    ax = axes[0, 1]
+    for j, label in enumerate(("roll", "pitch", "yaw")):
+        ax.plot(t, np.degrees(r.poses[:, 3 + j]), color=_COLOURS[j], lw=1.3, label=f"{label} simulated")
+        ax.plot(t, np.degrees(ref[:, 3 + j]), color=_COLOURS[j], lw=1.0, ls="--", label=f"{label} commanded")
+    ax.set_ylabel("platform orientation [deg]")
+    ax.legend(fontsize=7, ncol=2, loc="best")
+    ax = axes[1, 0]
+    for leg in range(6):
+        ax.plot(t, r.leg_errors[:, leg] * 1e3, color=_COLOURS[leg], lw=1.0, label=f"leg {leg + 1}")
+    ax.set_ylabel("leg length error, commanded - simulated [mm]")
+    ax.legend(fontsize=7, ncol=3, loc="best")
+    ax = axes[1, 1]
+    ax.plot(t, r.q_pump / LPM, color="k", lw=1.3, label="simulated")
+    ax.plot(t, r.reference_q_pump / LPM, color="0.5", lw=1.0, ls="--", label="inverse model")
+    ax.set_ylabel("pump flow [L/min]")
+    ax.legend(fontsize=7, loc="best")
+    supply = r.design.supply
+    for ax, sim, inv, label in ((axes[2, 0], r.p_bottom, r.reference_p_bottom, "bottom"),
+                                (axes[2, 1], r.p_top, r.reference_p_top, "top")):
+        for leg in range(6):
+            ax.plot(t, sim[:, leg] / BAR, color=_COLOURS[leg], lw=1.0, label=f"leg {leg + 1}")
+            ax.plot(t, inv[:, leg] / BAR, color=_COLOURS[leg], lw=0.8, ls="--")
+        ax.axhline(supply.supply_pressure / BAR, color="r", lw=0.8, ls=":")
+        ax.axhline(supply.return_pressure / BAR, color="r", lw=0.8, ls=":")
+        ax.set_ylabel(f"{label} chamber pressure p_{label[0]} [bar]")
+    axes[2, 0].legend(fontsize=7, ncol=3, loc="best", title="solid: simulated, dashed: inverse model",
+                      title_fontsize=7)
+    ax = axes[3, 0]
+    for leg in range(6):
+        ax.plot(t, r.command[:, leg], color=_COLOURS[leg], lw=1.0, label=f"leg {leg + 1}")
+        ax.plot(t, r.command_feedforward[:, leg], color=_COLOURS[leg], lw=0.8, ls="--")
+    e_max = r.design.valve.max_command
+    ax.axhline(e_max, color="r", lw=0.8, ls=":")
+    ax.axhline(-e_max, color="r", lw=0.8, ls=":")
+    ax.set_ylabel("valve command [V]")
+    ax.legend(fontsize=7, ncol=3, loc="best", title="solid: total, dashed: feedforward", title_fontsize=7)
+    ax = axes[3, 1]
+    hist = r.energy_history
+    drawn = (hist[:, 0] - hist[:, 1]) / 1e3
+    ax.plot(t, drawn, color="k", lw=1.3, label="drawn from the pump")
+    for col, label, colour in ((2, "throttling", _COLOURS[0]), (3, "leakage", _COLOURS[1]),
+                               (5, "friction", _COLOURS[2]), (6, "work on the mechanism", _COLOURS[3])):
+        ax.plot(t, hist[:, col] / 1e3, color=colour, lw=1.0, label=label)
+    ax.set_ylabel("energy since start [kJ]")
+    ax.legend(fontsize=7, loc="best")
+    for ax in axes.flat:
+        ax.grid(alpha=0.3)
+        if r.failure is not None:
+            ax.axvline(r.failure.time, color="r", lw=1.0)
+    for ax in axes[-1]:
+        ax.set_xlabel("time [s]")
+    g = r.gains
+    w_h = hydraulic_natural_frequency(r.design.cylinder, r.plant, mass_per_leg(r.design))
+    fig.suptitle(
+        f"{r.name} — forward simulation — {r.design.name}\n"
+        f"bulk modulus {r.plant.bulk_modulus / 1e9:g} GPa, w_h = {w_h / (2 * math.pi):.1f} Hz, "
+        f"K_p = {g.proportional / 1e3:.3g} V/mm, K_i = {g.integral / 1e3:.3g} V/(mm s), "
+        f"K_d = {g.derivative / 1e3:.3g} V s/mm — {_status_line(r)}", fontsize=9)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    return path
+
+
+def _status_line(r: SimulationResult) -> str:
+    if r.completed:
+        return f"completed, peak leg error {r.peak_leg_errors.max() * 1e3:.3f} mm"
+    return f"FAILED at t = {r.failure.time:.3f} s: {r.failure.reason}" if r.failure else "FAILED"
+
+
+def simulation_summary(results: dict[str, SimulationResult] | Sequence[SimulationResult], *,
+                       platform: StewartPlatform | None = None) -> dict[str, Any]:
+    """Per-motion summaries (:meth:`SimulationResult.summary`) and the parameters used, JSON-ready.
+
+    Also the single-leg hydraulic natural frequency of the tuning rule and the platform's six
+    oil-column modes at the neutral pose (:func:`~stewart_pin.simulation.core.platform_modes`;
+    ``platform`` is built from the results' design when not given).
+    """
+    items = results if isinstance(results, dict) else {r.name: r for r in results}
+    if not items:
+        return {"motions": {}, "all_completed": True}
+    first = next(iter(items.values()))
+    design = first.design
+    if platform is None:
+        from stewart_pin.model import StewartPlatform
+
+        platform = StewartPlatform(design)
+    w_h = hydraulic_natural_frequency(design.cylinder, first.plant, mass_per_leg(design))
+    return {
+        "design": design.name,
+        "motions": {name: r.summary() for name, r in items.items()},
+        "all_completed": all(r.completed for r in items.values()),
+        "hydraulic_natural_frequency_Hz": w_h / (2 * math.pi),
+        "mass_per_leg_kg": mass_per_leg(design),
+        "platform_modes_Hz": [float(f) for f in platform_modes(platform, first.plant).frequencies_hz],
+        "plant_SI": dataclasses.asdict(first.plant),
+        "gains_SI": dataclasses.asdict(first.gains),
+        "integrator": dataclasses.asdict(first.options),
+    }
+
+
+def simulation_markdown(summary: dict[str, Any], *, heading: str = "#",
+                        figures: dict[str, str] | None = None) -> list[str]:
+    """Markdown lines for a summary from :func:`simulation_summary` (or ``simulation.json``).
+
+    Args:
+        summary: the summary dict.
+        heading: the heading prefix of the top heading (``"#"`` standalone, ``"##"`` in a report).
+        figures: ``{motion: relative path of its figure}`` to link, if any.
+    """
+    h = heading
+    lines = [f"{h} Forward simulation" + (f": {summary['design']}" if "design" in summary else ""), ""]
+    motions = summary.get("motions", {})
+    if not motions:
+        return lines + ["No motion was simulated.", ""]
+    plant = summary.get("plant_SI", {})
+    gains = summary.get("gains_SI", {})
+    integ = summary.get("integrator", {})
+    lines += [
+        "The platform's constrained rigid-body dynamics (Pinocchio), the chamber pressure dynamics with "
+        f"a compressible oil (effective bulk modulus {plant.get('bulk_modulus', float('nan')) / 1e9:g} GPa, "
+        f"dead volumes {plant.get('dead_volume_bottom', float('nan')) * 1e6:g} / "
+        f"{plant.get('dead_volume_top', float('nan')) * 1e6:g} cm^3 bottom / top), the valves of the inverse "
+        f"model with the orifice law regularised below {plant.get('transition_pressure', float('nan')) / BAR:g} bar, "
+        "and a controller: the inverse model's command as feedforward plus PI(D) feedback on each leg length "
+        f"(K_p = {gains.get('proportional', float('nan')) / 1e3:.3g} V/mm, "
+        f"K_i = {gains.get('integral', float('nan')) / 1e3:.3g} V/(mm s), "
+        f"K_d = {gains.get('derivative', float('nan')) / 1e3:.3g} V s/mm; hydraulic natural frequency "
+        f"{summary.get('hydraulic_natural_frequency_Hz', float('nan')):.1f} Hz at mid-stroke with "
+        f"{summary.get('mass_per_leg_kg', float('nan')):.1f} kg per leg; the platform's six modes on its oil "
+        f"columns at neutral: {', '.join(f'{x:.1f}' for x in summary.get('platform_modes_Hz', []))} Hz), "
+        "integrated with SciPy "
+        f"{integ.get('method', '?')} (rtol {integ.get('rtol', float('nan')):g}). The inverse model is "
+        "steady-state and incompressible; the differences below are what compressibility, the controller "
+        "and the dynamics add.", "",
+        "| motion | status | peak error x / y / z [mm] | peak error roll / pitch / yaw [deg] | peak leg error [mm] | "
+        "peak p_b / p_t [bar] | inverse model p_b / p_t [bar] | time saturated [s] | energy drawn [kJ] | "
+        "energy residual [%] | real-time factor |",
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for name, m in motions.items():
+        pe = m["peak_pose_error"]
+        e = m["energy_J"]
+        rel = e["relative_residual"]
+        status = "completed" if m["status"] == "completed" else f"**failed** at {m['failure_time_s']:.3f} s"
+        lines.append(
+            f"| {name} | {status} | {pe['surge_mm']:.3f} / {pe['sway_mm']:.3f} / {pe['heave_mm']:.3f} | "
+            f"{pe['roll_deg']:.4f} / {pe['pitch_deg']:.4f} / {pe['yaw_deg']:.4f} | {m['peak_leg_error_mm']:.3f} | "
+            f"{m['peak_p_bottom_bar']:.1f} / {m['peak_p_top_bar']:.1f} | "
+            f"{m['reference_peak_p_bottom_bar']:.1f} / {m['reference_peak_p_top_bar']:.1f} | "
+            f"{m['saturation_time_s']:.3f} | {m['pump_energy_J'] / 1e3:.3f} | "
+            f"{100 * rel:.2g} | {m['integrator']['real_time_factor']:.2f} |")
+    lines.append("")
+    lines += [
+        "Energy drawn from the pump = supplied at the supply pressure minus returned at the return pressure; "
+        "it balances throttling + leakage + friction losses + compression work + the change of the mechanism's "
+        "kinetic and potential energy (from Pinocchio) to the residual shown. The real-time factor is simulated "
+        "seconds per second of wall time.", ""]
+    notes = [(name, m["message"]) for name, m in motions.items() if m["status"] != "completed"]
+    notes += [(name, f) for name, m in motions.items() for f in m.get("findings", [])]
+    if notes:
+        lines += [f"{h}# Findings", ""] + [f"- {name}: {text}" for name, text in notes] + [""]
+    if figures:
+        lines += [f"{h}# Figures", ""] + [f"- {name}: ![{name}]({p})" for name, p in figures.items()] + [""]
+    return lines
+
+
+def simulation_section(summary: dict[str, Any], *, figures: dict[str, str] | None = None) -> list[str]:
+    """The simulation summary as a ``##`` section of a report (markdown lines)."""
+    return simulation_markdown(summary, heading="##", figures=figures)
+
+
+def _motion(design: Design, name: str, sample_rate: float) -> Trajectory:
+    from stewart_pin.trajectory import basic_motion, combined_motion
+
+    if name == "combined":
+        return combined_motion(design, list(DOF_NAMES), sample_rate=sample_rate, name="combined")
+    if name not in DOF_NAMES:
+        raise InputError(f"unknown motion {name!r}; choose from {', '.join(SIMULATION_MOTIONS)}")
+    return basic_motion(design, name, sample_rate=sample_rate, name=name)
+
+
+def write_simulation(design: Design, out: str | Path, *, motions: Sequence[str] | None = None,
+                     plant: PlantParameters | None = None, gains: ControllerGains | None = None,
+                     options: IntegratorOptions | None = None, sample_rate: float = 1000.0,
+                     stream: TextIO | None = None) -> dict[str, Any]:
+    """Simulate the named motions of ``design`` and write ``simulate_<motion>.png``,
+    ``simulation.md`` and ``simulation.json`` to ``out``.
+
+    Args:
+        design: the design.
+        out: output folder (created).
+        motions: names from :data:`SIMULATION_MOTIONS` (default: all).
+        plant, gains, options: as for :func:`~stewart_pin.simulation.core.simulate` (gains tuned
+            from the plant by :func:`tuned_gains` when omitted).
+        sample_rate: samples per second of the motions [Hz].
+        stream: where to print one line per motion (None: silent).
+
+    Returns:
+        The summary (the content of ``simulation.json``) with ``"files"``, the paths written.
+    """
+    from stewart_pin.model import StewartPlatform
+
+    names = list(SIMULATION_MOTIONS) if motions is None else list(motions)
+    for name in names:
+        if name not in SIMULATION_MOTIONS:
+            raise InputError(f"unknown motion {name!r}; choose from {', '.join(SIMULATION_MOTIONS)}")
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    plant = PlantParameters() if plant is None else plant
+    gains = tuned_gains(design, plant) if gains is None else gains
+    platform = StewartPlatform(design)
+    results: dict[str, SimulationResult] = {}
+    figures: dict[str, str] = {}
+    files: list[str] = []
+    for name in names:
+        traj = _motion(design, name, sample_rate)
+        result = simulate(platform, traj, plant=plant, gains=gains, options=options, name=name)
+        results[name] = result
+        fig = simulation_figure(result, out / f"simulate_{name}.png")
+        figures[name] = fig.name
+        files.append(str(fig))
+        if stream is not None:
+            print(f"{name}: {result.message}; peak leg error {result.peak_leg_errors.max() * 1e3:.3f} mm, "
+                  f"energy drawn {result.energy.drawn / 1e3:.3f} kJ, {result.stats.integration_time:.2f} s "
+                  f"({result.real_time_factor:.2f} x real time)", file=stream)
+    summary = simulation_summary(results, platform=platform)
+    (out / "simulation.json").write_text(json.dumps(summary, indent=2, default=_json_default))
+    (out / "simulation.md").write_text("\n".join(simulation_markdown(summary, figures=figures)))
+    files += [str(out / "simulation.json"), str(out / "simulation.md")]
+    summary["files"] = files
+    return summary
+
+
+def _json_default(obj: Any) -> Any:
+    if isinstance(obj, (np.floating, np.integer)):
+        return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    raise TypeError(type(obj).__name__)
+
+
+# -- command line -----------------------------------------------------------------------------
+
+
+def add_simulate_arguments(parser: argparse.ArgumentParser, *, design: bool = True) -> argparse.ArgumentParser:
+    """Add the ``simulate`` subcommand's arguments to ``parser`` (and return it).
+
+    Args:
+        parser: the (sub)parser.
+        design: also add ``--design FILE`` (leave False when the caller adds it).
+    """
+    if design:
+        parser.add_argument("--design", type=Path, default=None,
+                            help="design file (TOML, SI units); the paper's platform when omitted")
+    parser.add_argument("--motions", default="heave",
+                        help="comma-separated motions: surge,sway,heave,roll,pitch,yaw,combined or 'all' "
+                             "(default: heave)")
+    parser.add_argument("--out", type=Path, default=Path("out/simulation"),
+                        help="output folder (default: out/simulation)")
+    defaults = PlantParameters()
+    parser.add_argument("--bulk-modulus", type=float, default=defaults.bulk_modulus,
+                        help=f"effective bulk modulus of the oil [Pa] (default {defaults.bulk_modulus:g})")
+    parser.add_argument("--dead-volume", type=float, default=None,
+                        help=f"dead volume of each chamber side [m^3] (default {defaults.dead_volume_bottom:g})")
+    parser.add_argument("--spool-time-constant", type=float, default=defaults.spool_time_constant,
+                        help="first-order spool lag [s] (default 0: none)")
+    parser.add_argument("--kp", type=float, default=None,
+                        help="proportional gain [V/m] (default: tuned from the hydraulic natural frequency)")
+    parser.add_argument("--ki", type=float, default=None, help="integral gain [V/(m s)] (default: tuned)")
+    parser.add_argument("--kd", type=float, default=None, help="derivative gain [V s/m] (default: tuned, 0)")
+    parser.add_argument("--open-loop", action="store_true", help="feedforward only (no feedback)")
+    options = IntegratorOptions()
+    parser.add_argument("--method", choices=METHODS, default=options.method,
+                        help=f"SciPy integrator (default {options.method})")
+    parser.add_argument("--rtol", type=float, default=options.rtol,
+                        help=f"relative tolerance (default {options.rtol:g})")
+    parser.add_argument("--mechanism", choices=("reduced", "inverse_dynamics"), default=options.mechanism,
+                        help="mechanism model (default: reduced)")
+    parser.add_argument("--sample-rate", type=float, default=1000.0, help="samples per second [Hz] (default 1000)")
+    parser.add_argument("--quiet", action="store_true", help="no per-motion lines")
+    return parser
+
+
+def _gains_from(args: argparse.Namespace, design: Design, plant: PlantParameters) -> ControllerGains:
+    if args.open_loop:
+        return ControllerGains.open_loop()
+    tuned = tuned_gains(design, plant)
+    return dataclasses.replace(
+        tuned,
+        proportional=tuned.proportional if args.kp is None else args.kp,
+        integral=tuned.integral if args.ki is None else args.ki,
+        derivative=tuned.derivative if args.kd is None else args.kd,
+    )
+
+
+def run_simulate(design: Design, *, motions: Sequence[str] | None = None, out: str | Path = "out/simulation",
+                 plant: PlantParameters | None = None, gains: ControllerGains | None = None,
+                 options: IntegratorOptions | None = None, sample_rate: float = 1000.0,
+                 stream: TextIO | None = sys.stdout) -> int:
+    """Simulate and write the outputs (see :func:`write_simulation`); exit status 0 when every
+    motion completed, 1 when one failed (the outputs are written either way)."""
+    summary = write_simulation(design, out, motions=motions, plant=plant, gains=gains, options=options,
+                               sample_rate=sample_rate, stream=stream)
+    if stream is not None:
+        print(f"wrote the simulation to {out} ({len(summary['files'])} files)", file=stream)
+    return 0 if summary["all_completed"] else 1
+
+
+def simulate_command(args: argparse.Namespace) -> int:
+    """The ``simulate`` subcommand on parsed arguments (see :func:`add_simulate_arguments`)."""
+    from stewart_pin.design import load_design, paper_design
+
+    design = paper_design() if getattr(args, "design", None) is None else load_design(args.design)
+    text = args.motions.strip()
+    motions = list(SIMULATION_MOTIONS) if text == "all" else [m.strip() for m in text.split(",") if m.strip()]
+    base = PlantParameters()
+    dead = base.dead_volume_bottom if args.dead_volume is None else args.dead_volume
+    plant = dataclasses.replace(base, bulk_modulus=args.bulk_modulus, dead_volume_bottom=dead,
+                                dead_volume_top=dead, spool_time_constant=args.spool_time_constant)
+    gains = _gains_from(args, design, plant)
+    options = IntegratorOptions(method=args.method, rtol=args.rtol, mechanism=args.mechanism)
+    return run_simulate(design, motions=motions, out=args.out, plant=plant, gains=gains, options=options,
+                        sample_rate=args.sample_rate, stream=None if args.quiet else sys.stdout)
