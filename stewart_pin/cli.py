@@ -5,7 +5,9 @@ Subcommands:
 - ``urdf``: write the expanded URDF of a design (the paper's platform by default);
 - ``range``: check a design against its demanded pose range (stroke, joint angles, conditioning);
 - ``report``: evaluate the paper's case (or a design file) end to end and write the report;
-- ``design``: search geometry and catalogue parts for a design that meets a requirements file.
+- ``design``: search geometry and catalogue parts for a design that meets a requirements file;
+- ``simulate``: simulate the designed system forward in time (compressible oil, valve commands
+  from the inverse model plus leg-length feedback) and report how well it tracks.
 
 Every subcommand takes ``--design FILE`` (a TOML design file; the paper's platform when omitted).
 Errors in the input are printed as one clear line and the command exits with status 2.
@@ -58,7 +60,7 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
     motions = None if args.motions is None else [m.strip() for m in args.motions.split(",") if m.strip()]
     summary = write_report(_load(args.design), args.out, motions=motions, sample_rate=args.sample_rate,
-                           progress=not args.quiet)
+                           progress=not args.quiet, simulate=not args.no_simulate)
     print(f"wrote the report to {args.out} ({summary['files']} files)")
     return 0
 
@@ -73,6 +75,12 @@ def _cmd_design(args: argparse.Namespace) -> int:
     print(result.summary())
     print(f"wrote {', '.join(str(p) for p in paths)}")
     return 0 if result.design is not None else 1
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    from stewart_pin.simulation import simulate_command
+
+    return simulate_command(args)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -98,6 +106,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--motions", default=None,
                    help="comma-separated motions: surge,sway,heave,roll,pitch,yaw,combined (default: all)")
     p.add_argument("--sample-rate", type=float, default=1000.0, help="samples per second [Hz] (default 1000)")
+    p.add_argument("--no-simulate", action="store_true", help="skip the forward simulation section")
     p.add_argument("--quiet", action="store_true", help="no progress display")
     p.set_defaults(func=_cmd_report)
 
@@ -109,6 +118,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--scheduler", default=None, help="Dask scheduler address (optional extra 'dask')")
     p.add_argument("--quiet", action="store_true", help="no progress display")
     p.set_defaults(func=_cmd_design)
+
+    from stewart_pin.simulation import add_simulate_arguments
+
+    p = with_design(sub.add_parser("simulate", help="forward simulation with compressible oil and leg feedback"))
+    add_simulate_arguments(p, design=False)
+    p.set_defaults(func=_cmd_simulate)
     return parser
 
 

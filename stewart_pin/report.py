@@ -27,16 +27,16 @@ from typing import Any
 
 import numpy as np
 
-from stewart_pin.design import DOF_NAMES, Design
+from stewart_pin.design import Design
 from stewart_pin.errors import InputError
 from stewart_pin.evaluate import Evaluation, evaluate
 from stewart_pin.hydraulics.parts import BAR, LPM, VALVE_COEFFICIENT_LPM_V_SQRTBAR
 from stewart_pin.model import StewartPlatform
-from stewart_pin.trajectory import Trajectory, basic_motion, combined_motion
+from stewart_pin.trajectory import NAMED_MOTIONS, Trajectory, named_motion
 
 __all__ = ["MOTIONS", "PAPER_PUMP_FLOW_HEAVE_LPM", "PAPER_CV", "motion", "write_report", "csv_columns"]
 
-MOTIONS = (*DOF_NAMES, "combined")
+MOTIONS = NAMED_MOTIONS
 """Motions the report knows: the six basic motions and all six DOF combined."""
 PAPER_PUMP_FLOW_HEAVE_LPM = 49.91
 """The paper's maximum pump flow, during heave [L/min] (SPEC §7)."""
@@ -45,12 +45,8 @@ PAPER_CV = 0.27
 
 
 def motion(design: Design, name: str, *, sample_rate: float = 1000.0) -> Trajectory:
-    """The named motion for a design: a basic motion or ``"combined"`` (all six DOF together)."""
-    if name == "combined":
-        return combined_motion(design, list(DOF_NAMES), sample_rate=sample_rate, name="combined")
-    if name not in DOF_NAMES:
-        raise InputError(f"unknown motion {name!r}; choose from {', '.join(MOTIONS)}")
-    return basic_motion(design, name, sample_rate=sample_rate)
+    """The named motion for a design (see :func:`~stewart_pin.trajectory.named_motion`)."""
+    return named_motion(design, name, sample_rate=sample_rate)
 
 
 class _Progress:
@@ -208,8 +204,12 @@ def _no_leak(design: Design) -> Design:
 
 
 def write_report(design: Design, out: str | Path, *, motions: list[str] | None = None,
-                 sample_rate: float = 1000.0, progress: bool = True) -> dict[str, Any]:
+                 sample_rate: float = 1000.0, progress: bool = True, simulate: bool = True) -> dict[str, Any]:
     """Evaluate ``design`` on the motions and write figures, CSVs and the summary to ``out``.
+
+    With ``simulate`` the motions are also simulated forward in time (compressible oil, the
+    inverse model's commands plus feedback; :mod:`stewart_pin.simulation`) and the report gets a
+    section on how well the designed system tracks.
 
     Returns the summary (the content of ``summary.json``) with ``"files"``: the number written.
     """
@@ -219,7 +219,7 @@ def write_report(design: Design, out: str | Path, *, motions: list[str] | None =
             raise InputError(f"unknown motion {name!r}; choose from {', '.join(MOTIONS)}")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    steps = 2 + 3 * len(names) + (1 if "heave" in names else 0) + 1
+    steps = 2 + 3 * len(names) + (1 if "heave" in names else 0) + (1 if simulate and names else 0) + 1
     bar = _Progress(steps, progress)
     platform = StewartPlatform(design)
     bar.step("model")
@@ -263,6 +263,13 @@ def write_report(design: Design, out: str | Path, *, motions: list[str] | None =
             / PAPER_PUMP_FLOW_HEAVE_LPM,
             "alternative_figure": "heave_no_leakage.png",
         }
+    sim: dict[str, Any] = {}
+    if simulate and names:
+        from stewart_pin.simulation import write_simulation
+
+        sim = write_simulation(design, out, motions=names, sample_rate=sample_rate, stream=None)
+        files += len(sim.pop("files"))
+        bar.step("forward simulation")
     overall = _overall(results)
     summary: dict[str, Any] = {
         "design": design.name,
@@ -276,6 +283,7 @@ def write_report(design: Design, out: str | Path, *, motions: list[str] | None =
             "box": _range_summary(box),
             "basic_motions": _range_summary(axes),
         },
+        "simulation": sim,
         "parameters_SI": _design_parameters(design),
     }
     bar.step("summary")
@@ -422,6 +430,12 @@ def _markdown(s: dict[str, Any]) -> str:
     if pp:
         lines += ["## Power pack", ""]
         lines += [f"- {k}: {val:.4g}" if isinstance(val, float) else f"- {k}: {val}" for k, val in pp.items()]
+        lines.append("")
+    if s.get("simulation"):
+        from stewart_pin.simulation import simulation_section
+
+        sim = s["simulation"]
+        lines += simulation_section(sim, figures={m: f"simulate_{m}.png" for m in sim.get("motions", {})})
         lines.append("")
     lines += ["## Range check (kinematics)", ""]
     for label, key in (("whole demanded box", "box"), ("basic motions only", "basic_motions")):

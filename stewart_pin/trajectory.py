@@ -71,6 +71,8 @@ __all__ = [
     "combined_motion",
     "paper_motions",
     "demanded_motions",
+    "NAMED_MOTIONS",
+    "named_motion",
     "sinusoid",
     "from_samples",
 ]
@@ -993,3 +995,18 @@ def demanded_motions(req: Requirements | Design, *, sample_rate: float = 1000.0)
     if len(moving) > 1:
         motions.append(combined_motion(req, moving, sample_rate=sample_rate, name="combined"))
     return motions
+
+
+NAMED_MOTIONS = (*DEFAULT_MOTIONS, "combined")
+"""Motion names the report, the simulation and the viewer know: the six basic motions and all six
+DOF combined."""
+
+
+def named_motion(requirements: Requirements | Design, name: str, *, sample_rate: float = 1000.0) -> Trajectory:
+    """The motion called ``name``: a basic motion (:func:`basic_motion`, towards ``pose_max``) or
+    ``"combined"`` (:func:`combined_motion` of all six DOF, phase-synchronised)."""
+    if name == "combined":
+        return combined_motion(requirements, list(DEFAULT_MOTIONS), sample_rate=sample_rate, name="combined")
+    if name not in DEFAULT_MOTIONS:
+        raise InputError(f"unknown motion {name!r}; choose from {', '.join(NAMED_MOTIONS)}")
+    return basic_motion(requirements, name, sample_rate=sample_rate, name=name)

@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING, Any, TextIO
 
 import numpy as np
 
-from stewart_pin.design import DOF_NAMES, Design
+from stewart_pin.design import Design
 from stewart_pin.errors import InputError
 from stewart_pin.hydraulics.parts import BAR, LPM
 from stewart_pin.simulation.core import SimulationResult, platform_modes, simulate
@@ -38,7 +38,7 @@ from stewart_pin.simulation.parameters import (
     mass_per_leg,
     tuned_gains,
 )
-from stewart_pin.trajectory import Trajectory
+from stewart_pin.trajectory import NAMED_MOTIONS, named_motion
 
 if TYPE_CHECKING:
     from stewart_pin.model import StewartPlatform
@@ -55,7 +55,7 @@ __all__ = [
     "run_simulate",
 ]
 
-SIMULATION_MOTIONS = (*DOF_NAMES, "combined")
+SIMULATION_MOTIONS = NAMED_MOTIONS
 """Motions :func:`write_simulation` knows: the six basic motions and all six DOF combined."""
 
 _COLOURS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b")
@@ -259,16 +259,6 @@ def simulation_section(summary: dict[str, Any], *, figures: dict[str, str] | Non
     return simulation_markdown(summary, heading="##", figures=figures)
 
 
-def _motion(design: Design, name: str, sample_rate: float) -> Trajectory:
-    from stewart_pin.trajectory import basic_motion, combined_motion
-
-    if name == "combined":
-        return combined_motion(design, list(DOF_NAMES), sample_rate=sample_rate, name="combined")
-    if name not in DOF_NAMES:
-        raise InputError(f"unknown motion {name!r}; choose from {', '.join(SIMULATION_MOTIONS)}")
-    return basic_motion(design, name, sample_rate=sample_rate, name=name)
-
-
 def write_simulation(design: Design, out: str | Path, *, motions: Sequence[str] | None = None,
                      plant: PlantParameters | None = None, gains: ControllerGains | None = None,
                      options: IntegratorOptions | None = None, sample_rate: float = 1000.0,
@@ -303,7 +293,7 @@ def write_simulation(design: Design, out: str | Path, *, motions: Sequence[str] 
     figures: dict[str, str] = {}
     files: list[str] = []
     for name in names:
-        traj = _motion(design, name, sample_rate)
+        traj = named_motion(design, name, sample_rate=sample_rate)
         result = simulate(platform, traj, plant=plant, gains=gains, options=options, name=name)
         results[name] = result
         fig = simulation_figure(result, out / f"simulate_{name}.png")
