@@ -6,7 +6,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed-stamp
 REPORT_DIR ?= report
 
-.PHONY: test report bench lint install clean
+.PHONY: test report bench lint install clean browser
 
 install: $(STAMP)
 
@@ -16,8 +16,18 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install --quiet -e '.[dev]'
 	touch $(STAMP)
 
-test: $(STAMP)
+test: $(STAMP) browser
 	$(PY) -m pytest -q
+
+# The browser tests need headless Chromium (Debian package `chromium`). Install it where it is
+# missing and we may (root with apt-get); otherwise those tests say how to enable them.
+browser:
+	@command -v chromium >/dev/null 2>&1 || command -v chromium-browser >/dev/null 2>&1 || \
+	  { if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	      echo "installing chromium for the browser tests"; \
+	      (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null) || \
+	      echo "could not install chromium: the browser tests will be skipped (apt-get install chromium)"; \
+	    else echo "chromium not found: the browser tests will be skipped (apt-get install chromium)"; fi; }
 
 report: $(STAMP)
 	$(VENV)/bin/stewart-pin report --out $(REPORT_DIR)
