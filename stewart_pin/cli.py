@@ -6,6 +6,7 @@ Subcommands:
 - ``range``: check a design against its demanded pose range (stroke, joint angles, conditioning);
 - ``report``: evaluate the paper's case (or a design file) end to end and write the report;
 - ``design``: search geometry and catalogue parts for a design that meets a requirements file;
+- ``view``: show a pose or a motion in the browser (meshcat), or write a static HTML file;
 - ``simulate``: simulate the designed system forward in time (compressible oil, valve commands
   from the inverse model plus leg-length feedback) and report how well it tracks.
 
@@ -120,6 +121,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_design)
 
     from stewart_pin.simulation import add_simulate_arguments
+    from stewart_pin.viz import add_view_arguments
+
+    add_view_arguments(sub.add_parser("view", help="show a design in the browser (meshcat): a pose, or a motion "
+                                                   "at real time"))
 
     p = with_design(sub.add_parser("simulate", help="forward simulation with compressible oil and leg feedback"))
     add_simulate_arguments(p, design=False)
