@@ -267,7 +267,8 @@ def write_report(design: Design, out: str | Path, *, motions: list[str] | None =
     if simulate and names:
         from stewart_pin.simulation import write_simulation
 
-        sim = write_simulation(design, out, motions=names, sample_rate=sample_rate, stream=None)
+        sim = write_simulation(design, out, motions=names, sample_rate=sample_rate, stream=None, platform=platform,
+                               evaluations=evaluations)
         files += len(sim.pop("files"))
         bar.step("forward simulation")
     overall = _overall(results)

@@ -41,6 +41,7 @@ from stewart_pin.simulation.parameters import (
 from stewart_pin.trajectory import NAMED_MOTIONS, named_motion
 
 if TYPE_CHECKING:
+    from stewart_pin.evaluate import Evaluation
     from stewart_pin.model import StewartPlatform
 
 __all__ = [
@@ -262,7 +263,8 @@ def simulation_section(summary: dict[str, Any], *, figures: dict[str, str] | Non
 def write_simulation(design: Design, out: str | Path, *, motions: Sequence[str] | None = None,
                      plant: PlantParameters | None = None, gains: ControllerGains | None = None,
                      options: IntegratorOptions | None = None, sample_rate: float = 1000.0,
-                     stream: TextIO | None = None) -> dict[str, Any]:
+                     stream: TextIO | None = None, platform: StewartPlatform | None = None,
+                     evaluations: dict[str, Evaluation] | None = None) -> dict[str, Any]:
     """Simulate the named motions of ``design`` and write ``simulate_<motion>.png``,
     ``simulation.md`` and ``simulation.json`` to ``out``.
 
@@ -274,6 +276,9 @@ def write_simulation(design: Design, out: str | Path, *, motions: Sequence[str] 
             from the plant by :func:`tuned_gains` when omitted).
         sample_rate: samples per second of the motions [Hz].
         stream: where to print one line per motion (None: silent).
+        platform: the design's :class:`~stewart_pin.model.StewartPlatform` if the caller has one.
+        evaluations: the inverse model of the named motions if already computed (the report's),
+            ``{name: Evaluation}``; their trajectories are simulated and they give the feedforward.
 
     Returns:
         The summary (the content of ``simulation.json``) with ``"files"``, the paths written.
@@ -288,13 +293,15 @@ def write_simulation(design: Design, out: str | Path, *, motions: Sequence[str] 
     out.mkdir(parents=True, exist_ok=True)
     plant = PlantParameters() if plant is None else plant
     gains = tuned_gains(design, plant) if gains is None else gains
-    platform = StewartPlatform(design)
+    platform = StewartPlatform(design) if platform is None else platform
+    evaluations = {} if evaluations is None else evaluations
     results: dict[str, SimulationResult] = {}
     figures: dict[str, str] = {}
     files: list[str] = []
     for name in names:
-        traj = named_motion(design, name, sample_rate=sample_rate)
-        result = simulate(platform, traj, plant=plant, gains=gains, options=options, name=name)
+        known = evaluations.get(name)
+        traj = named_motion(design, name, sample_rate=sample_rate) if known is None else known.trajectory
+        result = simulate(platform, traj, plant=plant, gains=gains, options=options, name=name, evaluation=known)
         results[name] = result
         fig = simulation_figure(result, out / f"simulate_{name}.png")
         figures[name] = fig.name
