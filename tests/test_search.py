@@ -167,3 +167,17 @@ def test_cli_design(tmp_path, capsys):
     bad.write_text("name = 'x'\n")
     assert cli_main(["design", str(bad), "--quiet"]) == 2
     assert "[payload]" in capsys.readouterr().err
+
+
+def test_screening_forces_equal_the_multibody_model_with_massless_legs(paper, rng):
+    """Stage 2's vectorised Newton-Euler (J^-T W) against Pinocchio's closed-loop inverse dynamics."""
+    from stewart_pin.search import newton_euler_forces
+    from tests.conftest import random_motion
+
+    massless = sp.StewartPlatform(paper.without_leg_mass())
+    poses, vel, acc = random_motion(rng, 40)
+    ours, speeds = newton_euler_forces(massless.kinematics, massless.moving_mass, massless.moving_com,
+                                       massless.moving_inertia, poses, vel, acc)
+    ref = massless.inverse_dynamics(poses, vel, acc, check_stroke=False)
+    assert abs(ours - ref.actuator_forces).max() < 1e-9 * abs(ref.actuator_forces).max()
+    assert abs(speeds - ref.leg_speeds).max() < 1e-12
