@@ -28,11 +28,10 @@ from typing import Any
 import numpy as np
 
 from stewart_pin.design import Design
-from stewart_pin.errors import InputError
 from stewart_pin.evaluate import Evaluation, evaluate
 from stewart_pin.hydraulics.parts import BAR, LPM, VALVE_COEFFICIENT_LPM_V_SQRTBAR
 from stewart_pin.model import StewartPlatform
-from stewart_pin.trajectory import NAMED_MOTIONS, Trajectory, named_motion
+from stewart_pin.trajectory import NAMED_MOTIONS, Trajectory, motion_names, named_motion
 
 __all__ = ["MOTIONS", "PAPER_PUMP_FLOW_HEAVE_LPM", "PAPER_CV", "motion", "write_report", "csv_columns"]
 
@@ -213,10 +212,7 @@ def write_report(design: Design, out: str | Path, *, motions: list[str] | None =
 
     Returns the summary (the content of ``summary.json``) with ``"files"``: the number written.
     """
-    names = list(MOTIONS) if motions is None else list(motions)
-    for name in names:
-        if name not in MOTIONS:
-            raise InputError(f"unknown motion {name!r}; choose from {', '.join(MOTIONS)}")
+    names = motion_names(motions)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     steps = 2 + 3 * len(names) + (1 if "heave" in names else 0) + (1 if simulate and names else 0) + 1

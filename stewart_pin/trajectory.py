@@ -73,6 +73,7 @@ __all__ = [
     "demanded_motions",
     "NAMED_MOTIONS",
     "named_motion",
+    "motion_names",
     "sinusoid",
     "from_samples",
 ]
@@ -1000,6 +1001,15 @@ def demanded_motions(req: Requirements | Design, *, sample_rate: float = 1000.0)
 NAMED_MOTIONS = (*DEFAULT_MOTIONS, "combined")
 """Motion names the report, the simulation and the viewer know: the six basic motions and all six
 DOF combined."""
+
+
+def motion_names(names: Sequence[str] | None) -> list[str]:
+    """The motion names asked for (all of :data:`NAMED_MOTIONS` for None), checked up front."""
+    chosen = list(NAMED_MOTIONS) if names is None else list(names)
+    for name in chosen:
+        if name not in NAMED_MOTIONS:
+            raise InputError(f"unknown motion {name!r}; choose from {', '.join(NAMED_MOTIONS)}")
+    return chosen
 
 
 def named_motion(requirements: Requirements | Design, name: str, *, sample_rate: float = 1000.0) -> Trajectory:

@@ -26,7 +26,6 @@ from typing import TYPE_CHECKING, Any, TextIO
 import numpy as np
 
 from stewart_pin.design import Design
-from stewart_pin.errors import InputError
 from stewart_pin.hydraulics.parts import BAR, LPM
 from stewart_pin.simulation.core import SimulationResult, platform_modes, simulate
 from stewart_pin.simulation.parameters import (
@@ -38,7 +37,7 @@ from stewart_pin.simulation.parameters import (
     mass_per_leg,
     tuned_gains,
 )
-from stewart_pin.trajectory import NAMED_MOTIONS, named_motion
+from stewart_pin.trajectory import NAMED_MOTIONS, motion_names, named_motion
 
 if TYPE_CHECKING:
     from stewart_pin.evaluate import Evaluation
@@ -285,10 +284,7 @@ def write_simulation(design: Design, out: str | Path, *, motions: Sequence[str] 
     """
     from stewart_pin.model import StewartPlatform
 
-    names = list(SIMULATION_MOTIONS) if motions is None else list(motions)
-    for name in names:
-        if name not in SIMULATION_MOTIONS:
-            raise InputError(f"unknown motion {name!r}; choose from {', '.join(SIMULATION_MOTIONS)}")
+    names = motion_names(motions)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     plant = PlantParameters() if plant is None else plant
