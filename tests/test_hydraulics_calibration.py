@@ -113,7 +113,7 @@ def test_fit_on_the_shipped_points_compares_with_the_papers_027() -> None:
 
     * the project's reading (total drop, 5 bar per edge; supply flow incl. 20 % leakage,
       Eq. 17): ``g = sqrt(5) ((e - 0.5) + 9.5 * 20/80)``;
-    * the notes' reading of the paper's 0.27 (10 bar per edge; consumer flow):
+    * the reading that reproduces the paper's 0.27 (10 bar per edge; consumer flow):
       ``g = sqrt(10) (e - 0.5)``.
 
     Both lie within 10 % of the paper's 0.27; the other two readings differ from it by about

@@ -137,7 +137,7 @@ def test_from_catalogue_in_edge_units(convention: str, includes: bool, edge_drop
 
     In the paper's units c_v = 8 L/min * share / (9.5 V * sqrt(edge drop in bar)), where the share
     is 1 - p/100 when the rated flow includes the leakage. The consumer-flow, per-edge reading is
-    the notes' 8 / ((10 - 0.5) sqrt(10)) = 0.266 (the paper's 0.27).
+    8 / ((10 - 0.5) sqrt(10)) = 0.266 (the paper's 0.27).
     """
     valve = Valve.from_catalogue(8 * LPM, 10 * BAR, leakage_percent=20.0, dead_band=0.5, max_command=10.0,
                                  drop_convention=convention, flow_includes_leakage=includes)  # type: ignore[arg-type]
