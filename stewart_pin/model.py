@@ -26,7 +26,7 @@ from stewart_pin.errors import DesignError, ShapeError
 from stewart_pin.geometry import joint_centres
 from stewart_pin.kinematics import Kinematics, LegKinematics, LegRates, as_samples
 
-__all__ = ["XACRO_PATH", "urdf_arguments", "platform_urdf", "StewartPlatform", "TreeState"]
+__all__ = ["XACRO_PATH", "urdf_arguments", "platform_urdf", "StewartPlatform", "TreeState", "quaternions"]
 
 XACRO_PATH = Path(__file__).resolve().parent.parent / "urdf" / "stewart_platform.urdf.xacro"
 """The xacro file describing the open leg chains."""
@@ -269,7 +269,7 @@ class StewartPlatform:
         a, b, u = self._leg_angles(ik.leg_axes)
         ours = np.empty(batch + (25,))
         ours[..., :3] = ik.positions
-        ours[..., 3:7] = _quaternions(ik.rotations)
+        ours[..., 3:7] = quaternions(ik.rotations)
         legs = ours[..., 7:].reshape(batch + (6, 3))
         legs[..., 0], legs[..., 1], legs[..., 2] = a, b, ik.leg_lengths
         q = np.empty_like(ours)
@@ -312,10 +312,6 @@ class StewartPlatform:
         v[..., self._idx_v] = ours_v
         acc_tree[..., self._idx_v] = ours_a
         return v, acc_tree
-
-    def neutral_configuration(self) -> np.ndarray:
-        """Tree ``q`` (25,) at the neutral pose."""
-        return self.tree_state(np.zeros(6)).q
 
     # -- dynamics ----------------------------------------------------------------------------
 
@@ -364,7 +360,7 @@ class StewartPlatform:
         }
 
 
-def _quaternions(rot: np.ndarray) -> np.ndarray:
+def quaternions(rot: np.ndarray) -> np.ndarray:
     """Unit quaternions ``(x, y, z, w)`` of rotation matrices ``(..., 3, 3)`` (Shepperd's method)."""
     r = rot
     tr = r[..., 0, 0] + r[..., 1, 1] + r[..., 2, 2]

@@ -176,11 +176,6 @@ def _motion_summary(ev: Evaluation) -> dict[str, Any]:
     }
 
 
-def _design_parameters(design: Design) -> dict[str, Any]:
-    """Every parameter of the design, SI (the same values a design file stores)."""
-    return design.to_dict()
-
-
 def _valve_fit(design: Design) -> dict[str, Any]:
     from stewart_pin.hydraulics.calibration import fit_all_readings, load_valve_curve
 
@@ -281,7 +276,7 @@ def write_report(design: Design, out: str | Path, *, motions: list[str] | None =
             "basic_motions": _range_summary(axes),
         },
         "simulation": sim,
-        "parameters_SI": _design_parameters(design),
+        "parameters_SI": design.to_dict(),
     }
     bar.step("summary")
     (out / "summary.json").write_text(json.dumps(summary, indent=2, default=_json_default))

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.stats import qmc
 
-from stewart_pin.design import DOF_NAMES, Requirements
+from stewart_pin.design import Requirements
 
 __all__ = ["sample_pose_range", "RangeFinding", "RangeCheck", "check_range"]
 
@@ -198,8 +198,3 @@ def check_range(platform, requirements: Requirements | None = None, *, poses: np
         max_condition=max_condition,
         findings=findings,
     )
-
-
-def dof_label(j: int) -> str:
-    """Name and unit of pose coordinate ``j``."""
-    return f"{DOF_NAMES[j]} [{'m' if j < 3 else 'rad'}]"

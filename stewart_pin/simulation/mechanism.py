@@ -44,16 +44,13 @@ from __future__ import annotations
 
 import time as _time
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
 from stewart_pin.errors import UnreachablePoseError
-
-if TYPE_CHECKING:
-    from stewart_pin.model import StewartPlatform
+from stewart_pin.model import StewartPlatform, quaternions
 
 __all__ = ["MechanismState", "ReducedDynamics", "InverseDynamicsMechanism", "mechanism_backend"]
 
@@ -130,14 +127,9 @@ class ReducedDynamics:
         model = platform.model
         self.model = model
         self.data = model.createData()
-        ff = model.joints[platform.platform_joint]
-        idx_q = [ff.idx_q + j for j in range(7)]
-        idx_v = [ff.idx_v + j for j in range(6)]
-        for ids in platform.leg_joints:
-            idx_q += [model.joints[j].idx_q for j in ids]
-            idx_v += [model.joints[j].idx_v for j in ids]
-        self._idx_q = np.array(idx_q)
-        self._idx_v = np.array(idx_v)
+        # our coordinate order (free-flyer, then per leg a, b, l) -> Pinocchio's, as the platform's
+        self._idx_q = platform._idx_q
+        self._idx_v = platform._idx_v
         self._frames = np.ascontiguousarray(platform.kinematics.frames.rotations)  # (6, 3, 3) R_i
         self._r = np.ascontiguousarray(platform.centres.platform)  # (6, 3) r_i, platform frame
         self._skew_r = _skew(self._r)
@@ -200,8 +192,7 @@ class ReducedDynamics:
         gamma[:, 6:] = accel.reshape(k, 18)
         ours_q = np.empty((k, 25))
         ours_q[:, :3] = ik.positions
-        for s in range(k):
-            ours_q[s, 3:7] = pin.Quaternion(rot[s]).coeffs()
+        ours_q[:, 3:7] = quaternions(rot)
         ours_q[:, 7:] = np.stack([a_ang, np.arcsin(sb), lengths], axis=-1).reshape(k, 18)
         q = np.empty((k, 25))
         q[:, self._idx_q] = ours_q
