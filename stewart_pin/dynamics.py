@@ -117,6 +117,8 @@ def inverse_dynamics(platform, poses, velocities, accelerations, *, universal_re
     Gravity (``-9.81 z``) and every leg body's weight and inertia are included; cylinder
     friction is not (it belongs to the hydraulic layer).
     """
+    if jacobian not in ("joints", "constraints"):
+        raise InputError(f"jacobian must be 'joints' or 'constraints', got {jacobian!r}")
     poses = as_samples("poses", poses, "m, rad")
     velocities = as_samples("velocities", velocities, "m/s, rad/s")
     accelerations = as_samples("accelerations", accelerations, "m/s^2, rad/s^2")
@@ -143,45 +145,36 @@ def inverse_dynamics(platform, poses, velocities, accelerations, *, universal_re
     joint_wrench = np.empty((n, 6, 6)) if universal_reactions else None
     angles = q[:, platform._leg_angle_q]
     legs_world = state.kinematics.leg_vectors.reshape(n, 6, 3)
-    if jacobian == "joints":
-        world_jac = np.empty((n, 6, nv))
-        for s in range(n):
-            qs = q[s]
-            tau[s] = rnea(model, data, qs, v[s], a[s])
-            if joint_wrench is not None:
-                f = data.f
-                for i, j in enumerate(u1):
-                    joint_wrench[s, i] = f[j].vector
-            joint_jacobians(model, data, qs)
-            world_jac[s] = data.J
-        tips = state.kinematics.platform_joints.reshape(n, 6, 3)
-        jf, jl = _point_constraint_jacobians(platform, world_jac, tips)
-        forces, lam, cond = _solve_actuation(platform, tau, jf, jl)
-    elif jacobian == "constraints":
-        cms, cds = platform.constraint_models, platform.constraint_datas
-        pairs = list(zip(cms, cds, strict=True))
-        jac = np.empty((n, 6, 3, nv))
-        for s in range(n):
-            qs = q[s]
-            tau[s] = rnea(model, data, qs, v[s], a[s])
-            if joint_wrench is not None:
-                f = data.f
-                for i, j in enumerate(u1):
-                    joint_wrench[s, i] = f[j].vector
-            joint_jacobians(model, data, qs)
+    use_models = jacobian == "constraints"
+    pairs = list(zip(platform.constraint_models, platform.constraint_datas, strict=True))
+    world_jac = None if use_models else np.empty((n, 6, nv))
+    jac = np.empty((n, 6, 3, nv)) if use_models else None
+    for s in range(n):  # only the Pinocchio calls are per sample
+        qs = q[s]
+        tau[s] = rnea(model, data, qs, v[s], a[s])
+        if joint_wrench is not None:
+            f = data.f
+            for i, j in enumerate(u1):
+                joint_wrench[s, i] = f[j].vector
+        joint_jacobians(model, data, qs)
+        if use_models:
             js = jac[s]
             for i, (cm, cd) in enumerate(pairs):
                 cm.calc(model, data, cd)
                 js[i] = cm.jacobian(model, data, cd)
-        legs_v = platform._leg_v
+        else:
+            world_jac[s] = data.J
+    if use_models:
         jf = jac[..., platform._ff_v]
-        jl = jac[:, np.arange(6)[:, None, None], np.arange(3)[None, :, None], legs_v[:, None, :]]
+        jl = jac[:, np.arange(6)[:, None, None], np.arange(3)[None, :, None], platform._leg_v[:, None, :]]
         forces, lam_local, cond = _solve_actuation(platform, tau, jf, jl)
         # the constraint rows are in the rod-tip frame: rotate lambda to the world
         rot = _leg_rotations(platform.kinematics.frames.rotations, angles[:, 0::2], angles[:, 1::2])
         lam = (rot @ lam_local[..., None])[..., 0]
     else:
-        raise InputError(f"jacobian must be 'joints' or 'constraints', got {jacobian!r}")
+        tips = state.kinematics.platform_joints.reshape(n, 6, 3)
+        jf, jl = _point_constraint_jacobians(platform, world_jac, tips)
+        forces, lam, cond = _solve_actuation(platform, tau, jf, jl)
     base_f = base_m = None
     if joint_wrench is not None:
         # RNEA's wrench through u1 ignores the constraint force -lambda on the rod tip; the
