@@ -16,6 +16,7 @@ import numpy as np
 
 from stewart_pin.design import Design
 from stewart_pin.dynamics import InverseDynamicsResult
+from stewart_pin.errors import InputError
 from stewart_pin.hydraulics.parts import BAR, LPM
 from stewart_pin.hydraulics.solve import HydraulicState, solve_chamber_pressures
 from stewart_pin.trajectory import Trajectory
@@ -249,6 +250,8 @@ def evaluate(platform, trajectory: Trajectory, *, max_condition: float = 1.0e3) 
         max_condition: samples whose statics condition number exceeds this are reported as
             near-singular (their forces are still computed).
     """
+    if not isinstance(trajectory, Trajectory):
+        raise InputError(f"evaluate needs a Trajectory (see stewart_pin.trajectory), got {type(trajectory).__name__}")
     if isinstance(platform, Design):
         from stewart_pin.model import StewartPlatform
 

@@ -121,3 +121,10 @@ def test_supply_above_the_cylinder_rating_is_a_finding(paper):
     rating = [f for f in ev.findings if "rating" in f.limit]
     assert len(rating) == 1 and rating[0].worst_excess == pytest.approx(40 * BAR)
     assert "40 bar" in str(rating[0])
+
+
+def test_evaluate_refuses_what_is_not_a_trajectory(platform):
+    from stewart_pin.errors import InputError
+
+    with pytest.raises(InputError, match="Trajectory"):
+        evaluate(platform, "heave")
